@@ -1,0 +1,51 @@
+"""``decart``: the command-line shell over :mod:`decart_kin` (and ``decart serve`` for the explorer).
+
+Each subcommand lives in its own module under :mod:`decart_kin.commands` with a
+``register(subparsers)`` function that adds its parser and sets ``func``.
+Errors of the package (:class:`~decart_kin.errors.DecartError`) print one
+message on stderr and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .errors import DecartError
+
+#: Subcommand modules, in ``decart --help`` order.
+COMMANDS = ("urdf", "ik", "rods", "convert_serial", "export", "fast", "serve")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="decart",
+        description="DecARt leg kinematics, URDF generation, FAST metric and the explorer server.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"decart_kin.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"decart_kin.commands.{name}":
+                continue  # not built yet
+            raise
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except DecartError as exc:
+        print(f"decart {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # pragma: no cover - e.g. `decart ... | head`
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""One module per ``decart`` subcommand; each exposes ``register(subparsers)``."""

@@ -1,0 +1,42 @@
+"""Helpers shared by the subcommands."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..design import Design, default_design, load
+
+
+def add_design_arg(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--design", metavar="FILE", help="design file (TOML); default: the shipped urdf/decart.toml")
+
+
+def design_of(args: argparse.Namespace) -> Design:
+    return load(args.design) if getattr(args, "design", None) else default_design()
+
+
+def finite_float(text: str) -> float:
+    """argparse type: a finite float, with an error that names the value."""
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(v):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return v
+
+
+def print_json(obj: Any) -> None:
+    json.dump(obj, sys.stdout, indent=2, allow_nan=False)
+    sys.stdout.write("\n")
+
+
+def repo_urdf_dir() -> Path | None:
+    """The checkout's ``urdf/`` folder when running from a source tree, else None."""
+    here = Path(__file__).resolve().parents[2] / "urdf"
+    return here if here.is_dir() else None

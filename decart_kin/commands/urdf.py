@@ -1,0 +1,28 @@
+"""``decart urdf``: write the URDF of a design."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..urdf_build import build_robot, urdf_bytes
+from ._common import add_design_arg, design_of
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("urdf", help="write the URDF of a DecARt leg design", description=__doc__)
+    add_design_arg(p)
+    p.add_argument("-o", "--output", metavar="OUT", help="output file (default: stdout)")
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    design = design_of(args)
+    data = urdf_bytes(build_robot(design), design)
+    if args.output:
+        with open(args.output, "wb") as f:
+            f.write(data)
+        print(f"wrote {args.output} ({len(data)} bytes)", file=sys.stderr)
+    else:
+        sys.stdout.buffer.write(data)
+    return 0

@@ -1,0 +1,433 @@
+"""The parametric DecARt leg: a frozen, validated design loaded from a TOML file.
+
+Every numeric parameter has a flat *key* (``thigh_length``,
+``leg_pitch_motor.effort``, ``leg_length.lower``) with a unit and a valid range;
+:data:`FIELDS` lists them. Loading collects every problem of a file and raises
+one :class:`~decart_kin.errors.InvalidDesign` that names them all.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any
+
+from .conventions import ACTUATED_JOINTS, MOTORS
+from .errors import InvalidDesign
+
+#: The default design file, shipped inside the package.
+DEFAULT_DESIGN_PATH = Path(__file__).resolve().parent / "data" / "decart.toml"
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    """One design parameter: its flat key, unit, valid closed range and meaning."""
+
+    key: str
+    unit: str
+    lower: float
+    upper: float
+    doc: str
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Segment lengths and shapes [m]. DECART.md names: l1..l4."""
+
+    hip_link_length: float  #: l1 [m], leg-pitch axis to leg-length axis
+    thigh_length: float  #: l2 [m], thigh and shin (equal lengths keep the ankle on the leg axis)
+    knee_link_length: float  #: l3 [m], between the two knee axes
+    ankle_height: float  #: l4 [m], ankle axes to the sole
+    foot_length: float  #: [m] sole box length
+    foot_width: float  #: [m] sole box width
+    foot_forward_offset: float  #: [m] foot box centre ahead of the ankle
+    link_radius: float  #: [m] radius of the thigh/shin/knee cylinders (drawing and inertia)
+    parallel_bar_offset: float  #: [m] the 4-bar's parallel bar sits this far behind the thigh
+
+
+@dataclass(frozen=True)
+class Masses:
+    """Link masses [kg]. Inertias follow from the link shapes (uniform solids)."""
+
+    hip_yaw_link_mass: float
+    hip_roll_link_mass: float  #: carries the leg-pitch motor
+    hip_link_mass: float  #: carries the leg-length motor and both ankle motors
+    thigh_mass: float
+    knee_link_mass: float
+    parallel_bar_mass: float
+    shin_mass: float
+    ankle_link_mass: float
+    foot_mass: float
+
+
+@dataclass(frozen=True)
+class JointRange:
+    """Position range of an actuated joint [rad]."""
+
+    lower: float
+    upper: float
+
+
+@dataclass(frozen=True)
+class Motor:
+    """A motor's output limits: effort [N·m] and velocity [rad/s], and where the figures come from."""
+
+    effort: float
+    velocity: float
+    source: str = ""
+
+
+_GEOMETRY_SPECS = (
+    ("hip_link_length", "m", 0.0, 0.5, "l1: leg-pitch axis to leg-length axis"),
+    ("thigh_length", "m", 0.05, 1.0, "l2: thigh length, equal to the shin length"),
+    ("knee_link_length", "m", 0.0, 0.5, "l3: knee link between the two knee axes"),
+    ("ankle_height", "m", 0.0, 0.3, "l4: ankle axes to the sole"),
+    ("foot_length", "m", 0.02, 0.6, "foot box length"),
+    ("foot_width", "m", 0.02, 0.3, "foot box width"),
+    ("foot_forward_offset", "m", -0.2, 0.3, "foot box centre ahead of the ankle"),
+    ("link_radius", "m", 0.005, 0.1, "radius of the leg cylinders"),
+    ("parallel_bar_offset", "m", 0.005, 0.2, "parallel bar distance behind the thigh"),
+)
+_MASS_SPECS = tuple(
+    (f.name, "kg", 0.001, 100.0, f"mass of {f.name.removesuffix('_mass')}")
+    for f in dataclasses.fields(Masses)
+)
+_JOINT_BOUNDS = {
+    "hip_yaw": (-math.pi, math.pi),
+    "hip_roll": (-1.5, 1.5),
+    "leg_pitch": (-math.pi, math.pi),
+    "leg_length": (-1.55, 0.0),  # 0 = stretched; below -1.55 the knee folds past 89 deg
+    "ankle_roll": (-1.5, 1.5),
+    "ankle_pitch": (-math.pi, math.pi),
+}
+
+#: Every design parameter, in file order.
+FIELDS: tuple[FieldSpec, ...] = (
+    tuple(FieldSpec(k, u, lo, hi, d) for k, u, lo, hi, d in _GEOMETRY_SPECS)
+    + tuple(FieldSpec(k, u, lo, hi, d) for k, u, lo, hi, d in _MASS_SPECS)
+    + tuple(
+        FieldSpec(f"{j}.{end}", "rad", lo, hi, f"{end} position limit of joint {j}")
+        for j in ACTUATED_JOINTS
+        for end in ("lower", "upper")
+        for lo, hi in [_JOINT_BOUNDS[j]]
+    )
+    + tuple(
+        spec
+        for m in MOTORS
+        for spec in (
+            FieldSpec(f"{m}.effort", "N·m", 0.1, 5000.0, f"peak torque of {m}"),
+            FieldSpec(f"{m}.velocity", "rad/s", 0.1, 500.0, f"no-load speed of {m}"),
+        )
+    )
+)
+FIELD_MAP: Mapping[str, FieldSpec] = MappingProxyType({f.key: f for f in FIELDS})
+
+
+@dataclass(frozen=True)
+class Design:
+    """A complete, validated DecARt leg design (SI units)."""
+
+    name: str
+    geometry: Geometry
+    masses: Masses
+    joints: Mapping[str, JointRange]
+    motors: Mapping[str, Motor]
+    #: Sections this module does not interpret (e.g. ``rods``), kept verbatim.
+    extra: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+
+    # -- the paper's names -------------------------------------------------
+    @property
+    def l1(self) -> float:
+        """Hip link length [m]."""
+        return self.geometry.hip_link_length
+
+    @property
+    def l2(self) -> float:
+        """Thigh (= shin) length [m]."""
+        return self.geometry.thigh_length
+
+    @property
+    def l3(self) -> float:
+        """Knee link length [m]."""
+        return self.geometry.knee_link_length
+
+    @property
+    def l4(self) -> float:
+        """Ankle height, ankle axes to sole [m]."""
+        return self.geometry.ankle_height
+
+    def leg_length(self, leg_length_angle: float) -> float:
+        """Hip-pitch axis to ankle distance [m] at leg-length joint angle [rad]: l1 + l3 + 2 l2 cos(j3)."""
+        return self.l1 + self.l3 + 2.0 * self.l2 * math.cos(leg_length_angle)
+
+    @property
+    def ankle_reach_m(self) -> tuple[float, float]:
+        """(shortest, longest) hip-pitch-axis-to-ankle distance [m] over the leg-length range."""
+        r = self.joints["leg_length"]
+        lengths = (self.leg_length(r.lower), self.leg_length(r.upper))
+        return (min(lengths), max(lengths))
+
+    # -- flat key access ----------------------------------------------------
+    def get(self, key: str) -> float:
+        """Value of a flat key (see :data:`FIELDS`)."""
+        if key not in FIELD_MAP:
+            raise InvalidDesign([f"{key}: unknown key; valid keys: {', '.join(FIELD_MAP)}"])
+        if "." not in key:
+            section = self.geometry if hasattr(self.geometry, key) else self.masses
+            return float(getattr(section, key))
+        owner, attr = key.split(".", 1)
+        table = self.joints if owner in self.joints else self.motors
+        return float(getattr(table[owner], attr))
+
+    def values(self) -> dict[str, float]:
+        """Every flat key with its value."""
+        return {f.key: self.get(f.key) for f in FIELDS}
+
+    def with_values(self, changes: Mapping[str, float]) -> Design:
+        """A new, validated design with some flat keys changed; raises InvalidDesign naming every bad one."""
+        problems = [
+            f"{k}: unknown key; run `decart export --list` for the valid keys"
+            for k in changes
+            if k not in FIELD_MAP
+        ]
+        if problems:
+            raise InvalidDesign(problems, source="changes")
+        data = to_dict(self)
+        for key, value in changes.items():
+            if "." not in key:
+                section = "geometry" if key in data["geometry"] else "masses"
+                data[section][key] = value
+            else:
+                owner, attr = key.split(".", 1)
+                section = "joints" if owner in data["joints"] else "motors"
+                data[section][owner][attr] = value
+        return from_dict(data, source="changes")
+
+    def digest(self) -> str:
+        """A short stable hash of the design's content (for caches and file names)."""
+        cached = self.__dict__.get("_digest")
+        if cached is None:
+            cached = hashlib.sha256(dumps(self).encode()).hexdigest()[:16]
+            object.__setattr__(self, "_digest", cached)
+        return cached
+
+    def __hash__(self) -> int:
+        return hash(self.digest())
+
+
+# ---------------------------------------------------------------------------
+# loading and validation
+
+
+def _number(problems: list[str], key: str, value: Any) -> float | None:
+    spec = FIELD_MAP[key]
+    rng = f"valid range [{spec.lower:g}, {spec.upper:g}] {spec.unit}"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        problems.append(f"{key}: {value!r} is not a number; {rng}")
+        return None
+    v = float(value)
+    if not math.isfinite(v) or not (spec.lower <= v <= spec.upper):
+        problems.append(f"{key}: {v!r} is out of range; {rng}")
+        return None
+    return v
+
+
+def from_dict(data: Mapping[str, Any], source: str = "design") -> Design:
+    """Build a validated :class:`Design` from the TOML structure; collects every problem."""
+    problems: list[str] = []
+    if not isinstance(data, Mapping):
+        raise InvalidDesign(["<root>: expected a table"], source)
+    known = {"schema", "name", "geometry", "masses", "joints", "motors"}
+    name = data.get("name", "decart_leg")
+    if not isinstance(name, str) or not name:
+        problems.append(f"name: {name!r} must be a non-empty string")
+        name = "decart_leg"
+
+    def section(sec: str) -> Mapping[str, Any]:
+        value = data.get(sec, {})
+        if not isinstance(value, Mapping):
+            problems.append(f"{sec}: expected a table, got {type(value).__name__}")
+            return {}
+        return value
+
+    def flat(cls: type, sec: str) -> dict[str, float]:
+        table = section(sec)
+        names = [f.name for f in dataclasses.fields(cls)]
+        for k in table:
+            if k not in names:
+                problems.append(f"{sec}.{k}: unknown field; valid fields: {', '.join(names)}")
+        out = {}
+        for n in names:
+            if n not in table:
+                problems.append(f"{n}: missing from [{sec}]")
+                continue
+            out[n] = _number(problems, n, table[n])
+        return out
+
+    geo = flat(Geometry, "geometry")
+    mas = flat(Masses, "masses")
+
+    joints_t = section("joints")
+    joints: dict[str, JointRange] = {}
+    for k in joints_t:
+        if k not in ACTUATED_JOINTS:
+            problems.append(f"joints.{k}: unknown joint; valid joints: {', '.join(ACTUATED_JOINTS)}")
+    for j in ACTUATED_JOINTS:
+        t = joints_t.get(j)
+        if not isinstance(t, Mapping):
+            problems.append(f"{j}: missing [joints.{j}] table with lower and upper [rad]")
+            continue
+        lo = _number(problems, f"{j}.lower", t.get("lower"))
+        hi = _number(problems, f"{j}.upper", t.get("upper"))
+        if lo is not None and hi is not None:
+            if lo >= hi:
+                problems.append(f"{j}.lower: {lo!r} must be below {j}.upper = {hi!r}")
+            joints[j] = JointRange(lo, hi)
+
+    motors_t = section("motors")
+    motors: dict[str, Motor] = {}
+    for k in motors_t:
+        if k not in MOTORS:
+            problems.append(f"motors.{k}: unknown motor; valid motors: {', '.join(MOTORS)}")
+    for m in MOTORS:
+        t = motors_t.get(m)
+        if not isinstance(t, Mapping):
+            problems.append(f"{m}: missing [motors.{m}] table with effort [N·m] and velocity [rad/s]")
+            continue
+        eff = _number(problems, f"{m}.effort", t.get("effort"))
+        vel = _number(problems, f"{m}.velocity", t.get("velocity"))
+        src = t.get("source", "")
+        if not isinstance(src, str):
+            problems.append(f"{m}.source: must be a string")
+            src = ""
+        if eff is not None and vel is not None:
+            motors[m] = Motor(eff, vel, src)
+
+    if not problems:
+        # Cross-field checks: the leg must keep a positive length over the leg-length range.
+        lo = joints["leg_length"].lower
+        shortest = geo["hip_link_length"] + geo["knee_link_length"] + 2 * geo["thigh_length"] * math.cos(lo)
+        if shortest <= 0.05:
+            problems.append(
+                f"leg_length.lower: {lo!r} folds the leg to {shortest:.3f} m between hip and ankle; "
+                "it must stay above 0.05 m (raise leg_length.lower or lengthen hip_link_length/knee_link_length)"
+            )
+    if problems:
+        raise InvalidDesign(problems, source)
+    extra = {k: v for k, v in data.items() if k not in known}
+    return Design(
+        name=name,
+        geometry=Geometry(**geo),
+        masses=Masses(**mas),
+        joints=MappingProxyType(joints),
+        motors=MappingProxyType(motors),
+        extra=MappingProxyType(extra),
+    )
+
+
+def loads(text: str, source: str = "design") -> Design:
+    """Parse a design from TOML text."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidDesign([f"<file>: not valid TOML: {exc}"], source) from None
+    return from_dict(data, source)
+
+
+def load(path: str | Path | None = None) -> Design:
+    """Load and validate a design file (default: the shipped ``decart.toml``)."""
+    p = Path(path) if path is not None else DEFAULT_DESIGN_PATH
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InvalidDesign([f"<file>: cannot read {str(p)!r}: {exc.strerror}"], str(p)) from None
+    return loads(text, source=str(p))
+
+
+_DEFAULT: Design | None = None
+
+
+def default_design() -> Design:
+    """The shipped default design (loaded once)."""
+    global _DEFAULT
+    if _DEFAULT is None:
+        _DEFAULT = load()
+    return _DEFAULT
+
+
+def to_dict(design: Design) -> dict[str, Any]:
+    """The TOML structure of a design (plain dicts, JSON-serialisable)."""
+    out: dict[str, Any] = {"schema": 1, "name": design.name}
+    out["geometry"] = dataclasses.asdict(design.geometry)
+    out["masses"] = dataclasses.asdict(design.masses)
+    out["joints"] = {j: dataclasses.asdict(r) for j, r in design.joints.items()}
+    out["motors"] = {m: dataclasses.asdict(v) for m, v in design.motors.items()}
+    for k, v in design.extra.items():
+        out[k] = _plain(v)
+    return out
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, Mapping):
+        return {k: _plain(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_plain(x) for x in v]
+    return v
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list):
+        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def dumps(design: Design) -> str:
+    """Write a design as TOML text with units; ``loads(dumps(d)) == d``."""
+    data = to_dict(design)
+    units = {f.key: f.unit for f in FIELDS}
+    lines = [
+        "# DecARt leg design. SI units: m, kg, rad, N·m, rad/s. Keys: `decart export --list`.",
+        f"schema = {data['schema']}",
+        f"name = {_fmt(data['name'])}",
+    ]
+
+    def table(header: str, values: Mapping[str, Any], prefix: str = "") -> None:
+        lines.append("")
+        lines.append(f"[{header}]")
+        for k, v in values.items():
+            unit = units.get(prefix + k)
+            lines.append(f"{k} = {_fmt(v)}" + (f"  # [{unit}]" if unit else ""))
+
+    table("geometry", data["geometry"])
+    table("masses", data["masses"])
+    for j, r in data["joints"].items():
+        table(f"joints.{j}", r, prefix=f"{j}.")
+    for m, v in data["motors"].items():
+        table(f"motors.{m}", v, prefix=f"{m}.")
+
+    def extra(header: str, values: Mapping[str, Any]) -> None:
+        scalars = {k: v for k, v in values.items() if not isinstance(v, Mapping)}
+        tables = {k: v for k, v in values.items() if isinstance(v, Mapping)}
+        if scalars or not tables:
+            table(header, scalars)
+        for k, v in tables.items():
+            extra(f"{header}.{k}", v)
+
+    for k, v in data.items():
+        if k not in ("schema", "name", "geometry", "masses", "joints", "motors"):
+            extra(k, v)
+    return "\n".join(lines) + "\n"
