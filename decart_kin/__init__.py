@@ -5,7 +5,7 @@ Conventions (frames, signs, joint names) live in :mod:`decart_kin.conventions`.
 
 from .conventions import ACTUATED_JOINTS, MIMIC_JOINTS, SOLE_FRAME
 from .design import FIELDS, Design, default_design, dumps, load, loads
-from .errors import DecartError, InvalidDesign, InvalidInput, NotADecartLeg, UnreachableTarget
+from .errors import Cancelled, DecartError, InvalidDesign, InvalidInput, NotADecartLeg, UnreachableTarget
 from .kinematics import FKResult, IKResult, forward_kinematics, ik_single, inverse_kinematics, joint_dict
 from .urdf_build import build_robot, build_urdf, design_from_urdf, urdf_bytes, write_urdf
 
@@ -19,6 +19,7 @@ __all__ = [
     "dumps",
     "load",
     "loads",
+    "Cancelled",
     "DecartError",
     "InvalidDesign",
     "InvalidInput",

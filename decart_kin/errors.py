@@ -41,3 +41,7 @@ class InvalidInput(DecartError, ValueError):
 
 class NotADecartLeg(DecartError, ValueError):
     """A URDF lacks the joints or links that a DecARt-like leg must have."""
+
+
+class Cancelled(DecartError):
+    """A long computation (e.g. a FAST search) was cancelled by its caller."""
