@@ -14,8 +14,9 @@ Two forms (DECART.md §3):
     the leg-axis direction fixes the hip up to a turn about that axis, and that
     turn is chosen (one trigonometric equation, two roots) so that the ankle's
     roll axis is perpendicular to the foot's pitch axis, which a roll-then-pitch
-    ankle requires. The root whose hip x axis agrees with the foot's forward
-    direction is taken. Then hip yaw, roll, pitch and the ankle angles follow.
+    ankle requires. Of the two roots the one with |ankle_roll| < 90 deg is
+    taken (the other turns the hip by about 180 deg and flips the ankle).
+    Then hip yaw, roll, pitch and the ankle angles follow.
 ``"published"``
     Equations (1)-(7) exactly as printed: exact only in special poses (no
     simultaneous roll and pitch, no yaw, foot parallel to the leg); how far it
@@ -214,7 +215,7 @@ def _exact_core(design: Design, x, y, z, roll, pitch, yaw, o: _Ops):
     # u, w: x and y axes of a hip frame whose z axis is n; the real hip frame is it turned by gamma about n
     u0, u1, u2 = rho, s1 * nx, -c1 * nx
     A = c3 * (ty0 * u0 + ty1 * u1 + ty2 * u2)
-    B = c3 * (ty1 * c1 + ty2 * s1)
+    B = c3 * (ty1 * c1 + ty2 * s1)  # A cos(gamma) + B sin(gamma) = Cc: ankle roll axis _|_ foot pitch axis
     Cc = -s3 * (ty0 * nx + ty1 * ny + ty2 * nz)
     r = o.hypot(A, B)
     ir = 1.0 / o.where(r > 1e-15, r, 1.0)
@@ -223,12 +224,13 @@ def _exact_core(design: Design, x, y, z, roll, pitch, yaw, o: _Ops):
     cd = o.clip(cd, -1.0, 1.0)
     sd = o.sqrt(1.0 - cd * cd)
     cf, sf = A * ir, B * ir
-    # two roots gamma = phi -+ delta; keep the one whose hip x axis agrees with the foot's x axis
+    # Two roots gamma = phi -+ delta. The ankle roll turns the hip's y axis Y onto the foot's y axis
+    # about the roll axis, so Y . ty = cos(ankle_roll): keep the root with |ankle_roll| < 90 deg.
     cga, sga = cf * cd - sf * sd, sf * cd + cf * sd
     cgb, sgb = cf * cd + sf * sd, sf * cd - cf * sd
-    # X . tx = cg (u . tx) + sg (w . tx)
-    utx, wtx = u0 * tx0 + u1 * tx1 + u2 * tx2, c1 * tx1 + s1 * tx2
-    pick = cga * utx + sga * wtx >= cgb * utx + sgb * wtx
+    aw = ty1 * c1 + ty2 * s1  # w . ty; (u . ty) is A / c3
+    au = ty0 * u0 + ty1 * u1 + ty2 * u2
+    pick = cga * aw - sga * au >= cgb * aw - sgb * au
     cg, sg = o.where(pick, cga, cgb), o.where(pick, sga, sgb)
     X0, X1, X2 = cg * u0, cg * u1 + sg * c1, cg * u2 + sg * s1
     Y0, Y1, Y2 = -sg * u0, -sg * u1 + cg * c1, -sg * u2 + cg * s1
