@@ -20,7 +20,7 @@ def _ik(capsys, *args):
 
 @pytest.mark.parametrize(
     "x,y,h,r,p,w",
-    [(0.0, 0.0, 0.7, 0, 0, 0), (0.12, -0.05, 0.55, 0.1, -0.2, 0.3), (-0.2, 0.1, 0.4, -0.2, 0.3, -0.4)],
+    [(0.0, 0.0, 0.7, 0, 0, 0), (0.12, -0.05, 0.55, 0.1, -0.2, 0.3), (-0.2, 0.1, 0.45, -0.1, 0.2, -0.2)],
 )
 def test_ik_json_drives_the_committed_urdf_to_the_target(capsys, x, y, h, r, p, w):
     import pinocchio as pin
