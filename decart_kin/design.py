@@ -95,8 +95,7 @@ _GEOMETRY_SPECS = (
     ("parallel_bar_offset", "m", 0.005, 0.2, "parallel bar distance behind the thigh"),
 )
 _MASS_SPECS = tuple(
-    (f.name, "kg", 0.001, 100.0, f"mass of {f.name.removesuffix('_mass')}")
-    for f in dataclasses.fields(Masses)
+    (f.name, "kg", 0.001, 100.0, f"mass of {f.name.removesuffix('_mass')}") for f in dataclasses.fields(Masses)
 )
 _JOINT_BOUNDS = {
     "hip_yaw": (-math.pi, math.pi),
@@ -192,9 +191,7 @@ class Design:
     def with_values(self, changes: Mapping[str, float]) -> Design:
         """A new, validated design with some flat keys changed; raises InvalidDesign naming every bad one."""
         problems = [
-            f"{k}: unknown key; run `decart export --list` for the valid keys"
-            for k in changes
-            if k not in FIELD_MAP
+            f"{k}: unknown key; run `decart export --list` for the valid keys" for k in changes if k not in FIELD_MAP
         ]
         if problems:
             raise InvalidDesign(problems, source="changes")

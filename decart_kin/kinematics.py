@@ -77,7 +77,7 @@ def joint_dict(q: np.ndarray | list[float]) -> dict[str, float]:
     q = np.asarray(q, dtype=float).reshape(-1)
     if q.shape != (6,):
         raise InvalidInput(f"q: expected 6 joint angles, got shape {np.shape(q)}")
-    out = {n: float(v) for n, v in zip(ACTUATED_JOINTS, q)}
+    out = {n: float(v) for n, v in zip(ACTUATED_JOINTS, q, strict=True)}
     for name, (leader, k) in MIMIC_JOINTS.items():
         out[name] = k * out[leader]
     return out
@@ -104,6 +104,7 @@ def _as_batch(name: str, value, last: int) -> np.ndarray:
 def _rz_rx_ry(yaw, roll, pitch):
     """Columns (x, y, z), each (..., 3), of Rz(yaw) Rx(roll) Ry(pitch)."""
     cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(yaw), np.sin(yaw)
+
     # Rx(r) Ry(p): col0 = (cp, sr sp, -cr sp), col1 = (0, cr, sr), col2 = (sp, -sr cp, cr cp); then Rz(yaw).
     def rz(a, b, c):
         return np.stack([cy * a - sy * b, sy * a + cy * b, c + 0.0 * a], axis=-1)
@@ -258,11 +259,11 @@ def _pool():
     return _POOL
 
 
-def _chunked(core, design: Design, p: np.ndarray, rpy: np.ndarray):
+def _chunked(core, design: Design, p: np.ndarray, rpy: np.ndarray, clip: bool = True):
     """Run an IK core on (..., 3) targets in cache-sized chunks over a thread pool (numpy releases the GIL).
 
     The limit check and clipping happen per chunk, in cache. Returns
-    (q (..., 6) clipped to the limits, reach_ok (...,), in_limits (...,), ankle distance (...,) [m]).
+    (q (..., 6) (clipped to the limits if ``clip``), reach_ok (...,), in_limits (...,), ankle distance (...,) [m]).
     """
     shape = p.shape[:-1]
     pf, rf = p.reshape(-1, 3), rpy.reshape(-1, 3)
@@ -281,7 +282,10 @@ def _chunked(core, design: Design, p: np.ndarray, rpy: np.ndarray):
         for k in range(6):
             j = js[k]
             in_s &= (j >= lo[k] - _LIMIT_TOL) & (j <= hi[k] + _LIMIT_TOL)
-            np.clip(j, lo[k], hi[k], out=qs[:, k])
+            if clip:
+                np.clip(j, lo[k], hi[k], out=qs[:, k])
+            else:
+                qs[:, k] = j
         ok[s], inl[s], La[s] = ok_s, in_s, la_s
 
     slices = [slice(i, min(i + _CHUNK, n)) for i in range(0, n, _CHUNK)]
@@ -319,13 +323,15 @@ def inverse_kinematics(
     *,
     form: Form = "exact",
     on_unreachable: Literal["raise", "mask"] = "raise",
+    clip: bool = True,
 ) -> IKResult:
     """Joint angles that put the sole at ``position_m`` (..., 3) [m] with orientation ``rpy_rad`` (..., 3) [rad].
 
     ``rpy_rad`` defaults to a flat foot facing forward. With ``on_unreachable="raise"``
     (default) a target out of reach or needing a joint outside its range raises
     :class:`UnreachableTarget` naming the first such target and the reachable range;
-    with ``"mask"`` the result's ``reachable`` flags them (their ``q`` is clipped, not NaN).
+    with ``"mask"`` the result's ``reachable`` flags them (their ``q`` is clipped to the joint
+    ranges unless ``clip=False``; never NaN).
     """
     if form not in FORMS:
         raise InvalidInput(f"form: {form!r} is not one of {', '.join(FORMS)}")
@@ -336,7 +342,7 @@ def inverse_kinematics(
     if p.shape != rpy.shape:
         p, rpy = (np.ascontiguousarray(a) for a in np.broadcast_arrays(p, rpy))
     core = _exact_core if form == "exact" else _published_core
-    q, reach_ok, in_limits, La = _chunked(core, design, p, rpy)
+    q, reach_ok, in_limits, La = _chunked(core, design, p, rpy, clip)
     reachable = reach_ok & in_limits
     if on_unreachable == "raise" and not reachable.all():
         raise _unreachable_error(design, p, rpy, core, reachable)
@@ -407,6 +413,7 @@ def ik_single(
 
     Raises UnreachableTarget exactly like :func:`inverse_kinematics`.
     """
+    x, y, z, roll, pitch, yaw = float(x), float(y), float(z), float(roll), float(pitch), float(yaw)
     if not math.isfinite(x + y + z + roll + pitch + yaw):
         inverse_kinematics(design, [x, y, z], [roll, pitch, yaw])  # raises with the full message
     q, ok, _ = _exact_core(design, x, y, z, roll, pitch, yaw, _MATH)

@@ -121,7 +121,9 @@ def build_robot(design: Design) -> yourdfpy.Robot:
     links.append(
         yourdfpy.Link(
             name="hip_yaw_link",
-            inertial=_inertial(m.hip_yaw_link_mass, (0.0, 0.0, 0.045), _cyl_inertia_z(m.hip_yaw_link_mass, 0.045, 0.05)),
+            inertial=_inertial(
+                m.hip_yaw_link_mass, (0.0, 0.0, 0.045), _cyl_inertia_z(m.hip_yaw_link_mass, 0.045, 0.05)
+            ),
             visuals=[_visual("hip_yaw_motor", "motor", o, _cyl(0.045, 0.05))],
             collisions=[_collision("hip_yaw_motor", o, _cyl(0.045, 0.05))],
         )
@@ -239,13 +241,34 @@ def build_robot(design: Design) -> yourdfpy.Robot:
         revolute("leg_pitch", "hip_roll_link", "hip_link", (0, 0, 0), Y),
         revolute("leg_length", "hip_link", "thigh", (0, 0, -l1), Y),
         revolute(
-            "knee_upper", "thigh", "knee_link", (0, 0, -l2), Y, "leg_length", mimic("knee_upper"), mimic_range("knee_upper")
+            "knee_upper",
+            "thigh",
+            "knee_link",
+            (0, 0, -l2),
+            Y,
+            "leg_length",
+            mimic("knee_upper"),
+            mimic_range("knee_upper"),
         ),
         revolute(
-            "knee_lower", "knee_link", "shin", (0, 0, -l3), Y, "leg_length", mimic("knee_lower"), mimic_range("knee_lower")
+            "knee_lower",
+            "knee_link",
+            "shin",
+            (0, 0, -l3),
+            Y,
+            "leg_length",
+            mimic("knee_lower"),
+            mimic_range("knee_lower"),
         ),
         revolute(
-            "four_bar", "knee_link", "parallel_bar", (-d, 0, 0), Y, "leg_length", mimic("four_bar"), mimic_range("four_bar")
+            "four_bar",
+            "knee_link",
+            "parallel_bar",
+            (-d, 0, 0),
+            Y,
+            "leg_length",
+            mimic("four_bar"),
+            mimic_range("four_bar"),
         ),
         revolute("ankle_roll", "shin", "ankle_link", (0, 0, -l2), X),
         revolute("ankle_pitch", "ankle_link", "foot", (0, 0, 0), Y),
@@ -287,7 +310,9 @@ def urdf_bytes(urdf: yourdfpy.URDF | yourdfpy.Robot, design: Design | None = Non
     if design is not None:
         text = "".join(line for line in dumps(design).splitlines(True) if not line.startswith("#"))
         if "--" in text:
-            raise InvalidDesign(["name/source: must not contain '--' (it would end the XML comment recording the design)"])
+            raise InvalidDesign(
+                ["name/source: must not contain '--' (it would end the XML comment recording the design)"]
+            )
         comment = etree.Comment(f" {_DESIGN_TAG}\n{text}")
         comment.tail = "\n  "
         root.insert(0, comment)

@@ -25,8 +25,22 @@ def _ik(capsys, *args):
 def test_ik_json_drives_the_committed_urdf_to_the_target(capsys, x, y, h, r, p, w):
     import pinocchio as pin
 
-    rc, out, _ = _ik(capsys, "--x", str(x), "--y", str(y), "--height", str(h), "--roll", str(r), "--pitch", str(p),
-                     "--yaw", str(w), "--json")
+    rc, out, _ = _ik(
+        capsys,
+        "--x",
+        str(x),
+        "--y",
+        str(y),
+        "--height",
+        str(h),
+        "--roll",
+        str(r),
+        "--pitch",
+        str(p),
+        "--yaw",
+        str(w),
+        "--json",
+    )
     assert rc == 0
     res = json.loads(out)
     assert {"joints", "urdf", "foot_frame", "fk_error_m"} <= set(res)
@@ -55,8 +69,11 @@ def test_ik_published_form_reports_its_error(capsys):
 
 
 def test_ik_rejects_non_numbers():
-    r = subprocess.run([sys.executable, "-m", "decart_kin.cli", "ik", "--x", "nan", "--y", "0", "--height", "0.6"],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "decart_kin.cli", "ik", "--x", "nan", "--y", "0", "--height", "0.6"],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and "'nan' is not a finite number" in r.stderr
 
 

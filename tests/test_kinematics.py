@@ -233,7 +233,11 @@ def _pose_with(design, **joints):
 
 @pytest.mark.parametrize(
     "joint,value,rng",
-    [("hip_roll", 0.55, "[-0.5000, 0.5000]"), ("leg_pitch", -1.7, "[-1.6000, 1.6000]"), ("hip_yaw", 0.8, "[-0.7000, 0.7000]")],
+    [
+        ("hip_roll", 0.55, "[-0.5000, 0.5000]"),
+        ("leg_pitch", -1.7, "[-1.6000, 1.6000]"),
+        ("hip_yaw", 0.8, "[-0.7000, 0.7000]"),
+    ],
 )
 def test_joint_out_of_range_names_joint_and_range(design, joint, value, rng):
     pos, rpy = _pose_with(design, **{joint: value})

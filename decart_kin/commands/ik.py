@@ -51,7 +51,14 @@ def run(args: argparse.Namespace) -> int:
         "fk_error_m": err_m,
         "fk_error_rad": err_rad,
         "form": args.form,
-        "target": {"x": args.x, "y": args.y, "height": args.height, "roll": args.roll, "pitch": args.pitch, "yaw": args.yaw},
+        "target": {
+            "x": args.x,
+            "y": args.y,
+            "height": args.height,
+            "roll": args.roll,
+            "pitch": args.pitch,
+            "yaw": args.yaw,
+        },
     }
     if args.json:
         print_json(out)
