@@ -1,0 +1,349 @@
+<?xml version='1.0' encoding='utf-8'?>
+<robot name="decart_leg_serial">
+  <!-- decart-design
+schema = 1
+name = "decart_leg"
+
+[geometry]
+hip_link_length = 0.06  # [m]
+thigh_length = 0.29  # [m]
+knee_link_length = 0.08  # [m]
+ankle_height = 0.05  # [m]
+foot_length = 0.22  # [m]
+foot_width = 0.09  # [m]
+foot_forward_offset = 0.03  # [m]
+link_radius = 0.025  # [m]
+parallel_bar_offset = 0.04  # [m]
+
+[masses]
+hip_yaw_link_mass = 1.0  # [kg]
+hip_roll_link_mass = 1.4  # [kg]
+hip_link_mass = 2.4  # [kg]
+thigh_mass = 0.5  # [kg]
+knee_link_mass = 0.35  # [kg]
+parallel_bar_mass = 0.08  # [kg]
+shin_mass = 0.45  # [kg]
+ankle_link_mass = 0.05  # [kg]
+foot_mass = 0.55  # [kg]
+
+[joints.hip_yaw]
+lower = -0.7  # [rad]
+upper = 0.7  # [rad]
+
+[joints.hip_roll]
+lower = -0.5  # [rad]
+upper = 0.5  # [rad]
+
+[joints.leg_pitch]
+lower = -1.6  # [rad]
+upper = 1.6  # [rad]
+
+[joints.leg_length]
+lower = -1.45  # [rad]
+upper = 0.0  # [rad]
+
+[joints.ankle_roll]
+lower = -0.6  # [rad]
+upper = 0.6  # [rad]
+
+[joints.ankle_pitch]
+lower = -2.4  # [rad]
+upper = 1.2  # [rad]
+
+[motors.hip_yaw_motor]
+effort = 88.0  # [N·m]
+velocity = 32.0  # [rad/s]
+source = "Unitree G1 hip yaw: 88 N·m, 32 rad/s (g1_29dof_rev_1_0.urdf)"
+
+[motors.hip_roll_motor]
+effort = 139.0  # [N·m]
+velocity = 20.0  # [rad/s]
+source = "Unitree G1 hip roll: 139 N·m, 20 rad/s (g1_29dof_rev_1_0.urdf)"
+
+[motors.leg_pitch_motor]
+effort = 88.0  # [N·m]
+velocity = 32.0  # [rad/s]
+source = "Unitree G1 hip pitch: 88 N·m, 32 rad/s (g1_29dof_rev_1_0.urdf)"
+
+[motors.leg_length_motor]
+effort = 139.0  # [N·m]
+velocity = 20.0  # [rad/s]
+source = "Unitree G1 knee: 139 N·m, 20 rad/s (g1_29dof_rev_1_0.urdf)"
+
+[motors.ankle_motor_a]
+effort = 35.0  # [N·m]
+velocity = 30.0  # [rad/s]
+source = "Unitree G1 ankle: 35 N·m, 30 rad/s (g1_29dof_rev_1_0.urdf)"
+
+[motors.ankle_motor_b]
+effort = 35.0  # [N·m]
+velocity = 30.0  # [rad/s]
+source = "Unitree G1 ankle: 35 N·m, 30 rad/s (g1_29dof_rev_1_0.urdf)"
+-->
+  <link name="hip_mount">
+    <visual name="pelvis_stub">
+      <geometry>
+        <box size="0.1 0.1 0.04"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.09" rpy="0.0 0.0 0.0"/>
+      <material name="housing">
+        <color rgba="0.22 0.24 0.28 1.0"/>
+      </material>
+    </visual>
+  </link>
+  <link name="hip_yaw_link">
+    <inertial>
+      <origin xyz="0.0 0.0 0.045" rpy="0.0 0.0 0.0"/>
+      <mass value="1.0"/>
+      <inertia ixx="0.0007145833333333335" ixy="0.0" ixz="0.0" iyy="0.0007145833333333335" iyz="0.0" izz="0.0010125"/>
+    </inertial>
+    <visual name="hip_yaw_motor">
+      <geometry>
+        <cylinder radius="0.045" length="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.045" rpy="0.0 0.0 0.0"/>
+      <material name="motor">
+        <color rgba="0.1 0.1 0.12 1.0"/>
+      </material>
+    </visual>
+    <collision name="hip_yaw_motor">
+      <geometry>
+        <cylinder radius="0.045" length="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.045" rpy="0.0 0.0 0.0"/>
+    </collision>
+  </link>
+  <link name="hip_roll_link">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <mass value="1.4"/>
+      <inertia ixx="0.0012920833333333332" ixy="0.0" ixz="8.840419081344954e-21" iyy="0.0014393750000000001" iyz="-1.785943248756557e-20" izz="0.0011477083333333335"/>
+    </inertial>
+    <visual name="hip_roll_motor">
+      <geometry>
+        <cylinder radius="0.045" length="0.06"/>
+      </geometry>
+      <origin xyz="-0.03 0.0 0.0" rpy="-0.0 1.5707963267948966 0.0"/>
+      <material name="motor">
+        <color rgba="0.1 0.1 0.12 1.0"/>
+      </material>
+    </visual>
+    <visual name="leg_pitch_motor">
+      <geometry>
+        <cylinder radius="0.05" length="0.05"/>
+      </geometry>
+      <origin xyz="0.0 0.055 0.0" rpy="1.5707963267948966 0.0 0.0"/>
+      <material name="motor">
+        <color rgba="0.1 0.1 0.12 1.0"/>
+      </material>
+    </visual>
+    <collision name="hip_roll_motors">
+      <geometry>
+        <sphere radius="0.06"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+    </collision>
+  </link>
+  <link name="thigh">
+    <inertial>
+      <origin xyz="-0.016551724137931035 0.0 -0.060172413793103445" rpy="0.0 0.0 0.0"/>
+      <mass value="2.9"/>
+      <inertia ixx="0.02011470545977011" ixy="0.0" ixz="0.0014482758620689654" iyy="0.02130022270114942" iyz="0.0" izz="0.0033017672413793104"/>
+    </inertial>
+    <visual name="hip_link_housing">
+      <geometry>
+        <box size="0.1 0.07 0.12"/>
+      </geometry>
+      <origin xyz="-0.02 0.0 -0.03" rpy="0.0 0.0 0.0"/>
+      <material name="housing">
+        <color rgba="0.22 0.24 0.28 1.0"/>
+      </material>
+    </visual>
+    <visual name="leg_length_motor">
+      <geometry>
+        <cylinder radius="0.045" length="0.04"/>
+      </geometry>
+      <origin xyz="0.0 -0.05 -0.06" rpy="1.5707963267948966 0.0 0.0"/>
+      <material name="motor">
+        <color rgba="0.1 0.1 0.12 1.0"/>
+      </material>
+    </visual>
+    <visual name="thigh">
+      <geometry>
+        <cylinder radius="0.025" length="0.29"/>
+      </geometry>
+      <origin xyz="0.0 0.0 -0.205" rpy="0.0 0.0 0.0"/>
+      <material name="thigh">
+        <color rgba="0.9 0.45 0.1 1.0"/>
+      </material>
+    </visual>
+    <collision name="hip_link_housing">
+      <geometry>
+        <box size="0.1 0.07 0.12"/>
+      </geometry>
+      <origin xyz="-0.02 0.0 -0.03" rpy="0.0 0.0 0.0"/>
+    </collision>
+    <collision name="thigh">
+      <geometry>
+        <cylinder radius="0.025" length="0.29"/>
+      </geometry>
+      <origin xyz="0.0 0.0 -0.205" rpy="0.0 0.0 0.0"/>
+    </collision>
+  </link>
+  <link name="shin">
+    <inertial>
+      <origin xyz="-0.01159090909090909 0.0 -0.1177840909090909" rpy="0.0 0.0 0.0"/>
+      <mass value="0.88"/>
+      <inertia ixx="0.016862366477272725" ixy="0.0" ixz="0.0013853977272727273" iyy="0.017175472537878784" iyz="0.0" izz="0.0006058143939393938"/>
+    </inertial>
+    <visual name="knee_plate">
+      <geometry>
+        <box size="0.09 0.05 0.08"/>
+      </geometry>
+      <origin xyz="-0.02 0.0 -0.04" rpy="0.0 0.0 0.0"/>
+      <material name="knee">
+        <color rgba="0.65 0.68 0.72 1.0"/>
+      </material>
+    </visual>
+    <visual name="shin">
+      <geometry>
+        <cylinder radius="0.025" length="0.29"/>
+      </geometry>
+      <origin xyz="0.0 0.0 -0.22499999999999998" rpy="0.0 0.0 0.0"/>
+      <material name="shin">
+        <color rgba="0.2 0.5 0.85 1.0"/>
+      </material>
+    </visual>
+    <collision name="knee_plate">
+      <geometry>
+        <box size="0.09 0.05 0.08"/>
+      </geometry>
+      <origin xyz="-0.02 0.0 -0.04" rpy="0.0 0.0 0.0"/>
+    </collision>
+    <collision name="shin">
+      <geometry>
+        <cylinder radius="0.025" length="0.29"/>
+      </geometry>
+      <origin xyz="0.0 0.0 -0.22499999999999998" rpy="0.0 0.0 0.0"/>
+    </collision>
+  </link>
+  <link name="ankle_link">
+    <inertial>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <mass value="0.05"/>
+      <inertia ixx="8.000000000000001e-06" ixy="0.0" ixz="0.0" iyy="8.000000000000001e-06" iyz="0.0" izz="8.000000000000001e-06"/>
+    </inertial>
+    <visual name="ankle_cross">
+      <geometry>
+        <sphere radius="0.02"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <material name="knee">
+        <color rgba="0.65 0.68 0.72 1.0"/>
+      </material>
+    </visual>
+  </link>
+  <link name="foot">
+    <inertial>
+      <origin xyz="0.03 0.0 -0.025" rpy="0.0 0.0 0.0"/>
+      <mass value="0.55"/>
+      <inertia ixx="0.00048583333333333334" ixy="0.0" ixz="0.0" iyy="0.0023329166666666667" iyz="0.0" izz="0.002589583333333333"/>
+    </inertial>
+    <visual name="foot">
+      <geometry>
+        <box size="0.22 0.09 0.05"/>
+      </geometry>
+      <origin xyz="0.03 0.0 -0.025" rpy="0.0 0.0 0.0"/>
+      <material name="foot">
+        <color rgba="0.3 0.3 0.32 1.0"/>
+      </material>
+    </visual>
+    <collision name="foot">
+      <geometry>
+        <box size="0.22 0.09 0.05"/>
+      </geometry>
+      <origin xyz="0.03 0.0 -0.025" rpy="0.0 0.0 0.0"/>
+    </collision>
+  </link>
+  <link name="hip_pitch_axis"/>
+  <link name="ankle"/>
+  <link name="sole"/>
+  <joint name="hip_yaw" type="revolute">
+    <parent link="hip_mount"/>
+    <child link="hip_yaw_link"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+    <axis xyz="0.0 0.0 1.0"/>
+    <limit effort="88.0" velocity="32.0" lower="-0.7" upper="0.7"/>
+  </joint>
+  <joint name="hip_roll" type="revolute">
+    <parent link="hip_yaw_link"/>
+    <child link="hip_roll_link"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+    <axis xyz="1.0 0.0 0.0"/>
+    <limit effort="139.0" velocity="20.0" lower="-0.5" upper="0.5"/>
+  </joint>
+  <joint name="leg_pitch" type="revolute">
+    <parent link="hip_roll_link"/>
+    <child link="thigh"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+    <axis xyz="0.0 1.0 0.0"/>
+    <limit effort="88.0" velocity="32.0" lower="-1.6" upper="1.6"/>
+  </joint>
+  <joint name="knee" type="revolute">
+    <parent link="thigh"/>
+    <child link="shin"/>
+    <origin xyz="0.0 0.0 -0.35" rpy="0.0 0.0 0.0"/>
+    <axis xyz="0.0 1.0 0.0"/>
+    <limit effort="139.0" velocity="20.0" lower="0.0" upper="2.552508478037981"/>
+  </joint>
+  <joint name="ankle_roll" type="revolute">
+    <parent link="shin"/>
+    <child link="ankle_link"/>
+    <origin xyz="0.0 0.0 -0.37" rpy="0.0 0.0 0.0"/>
+    <axis xyz="1.0 0.0 0.0"/>
+    <limit effort="35.0" velocity="30.0" lower="-0.6" upper="0.6"/>
+  </joint>
+  <joint name="ankle_pitch" type="revolute">
+    <parent link="ankle_link"/>
+    <child link="foot"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+    <axis xyz="0.0 1.0 0.0"/>
+    <limit effort="35.0" velocity="30.0" lower="-2.4" upper="1.2"/>
+  </joint>
+  <joint name="hip_pitch_axis_joint" type="fixed">
+    <parent link="hip_roll_link"/>
+    <child link="hip_pitch_axis"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+  </joint>
+  <joint name="ankle_joint" type="fixed">
+    <parent link="foot"/>
+    <child link="ankle"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+  </joint>
+  <joint name="sole_joint" type="fixed">
+    <parent link="foot"/>
+    <child link="sole"/>
+    <origin xyz="0.0 0.0 -0.05" rpy="0.0 0.0 0.0"/>
+  </joint>
+  <material name="housing">
+    <color rgba="0.22 0.24 0.28 1.0"/>
+  </material>
+  <material name="motor">
+    <color rgba="0.1 0.1 0.12 1.0"/>
+  </material>
+  <material name="thigh">
+    <color rgba="0.9 0.45 0.1 1.0"/>
+  </material>
+  <material name="knee">
+    <color rgba="0.65 0.68 0.72 1.0"/>
+  </material>
+  <material name="bar">
+    <color rgba="0.85 0.75 0.2 1.0"/>
+  </material>
+  <material name="shin">
+    <color rgba="0.2 0.5 0.85 1.0"/>
+  </material>
+  <material name="foot">
+    <color rgba="0.3 0.3 0.32 1.0"/>
+  </material>
+</robot>
