@@ -126,6 +126,13 @@ def parse_urdf(data: bytes | str | Path, source: str = "<urdf>") -> yourdfpy.URD
         root = etree.fromstring(data, parser=parser)
     except etree.XMLSyntaxError as exc:
         raise InvalidInput(f"{source}: not well-formed XML: {exc}") from None
+    dtd = root.getroottree().docinfo.internalDTD
+    declared = sorted({e.name for e in dtd.iterentities()}) if dtd is not None else []
+    if declared:
+        raise InvalidInput(
+            f"{source}: declares XML entities {', '.join(declared)}; entities are not resolved for safety, "
+            "expand them before converting"
+        )
     entities = sorted({f"&{e.name};" for e in root.iter(etree.Entity)})
     if entities:
         raise InvalidInput(
