@@ -125,7 +125,8 @@ def parse_urdf(data: bytes | str | Path, source: str = "<urdf>") -> yourdfpy.URD
     try:
         root = etree.fromstring(data, parser=parser)
     except etree.XMLSyntaxError as exc:
-        raise InvalidInput(f"{source}: not well-formed XML: {exc}") from None
+        hint = " (to read a file, pass a pathlib.Path)" if not data.lstrip().startswith(b"<") else ""
+        raise InvalidInput(f"{source}: not well-formed XML{hint}: {exc}") from None
     dtd = root.getroottree().docinfo.internalDTD
     declared = sorted({e.name for e in dtd.iterentities()}) if dtd is not None else []
     if declared:
