@@ -17,6 +17,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..errors import InvalidInput
 from ..serial import convert_serial_bytes
 
 
@@ -35,7 +36,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     data, design = convert_serial_bytes(Path(args.input), source=args.input)
     if args.output:
-        Path(args.output).write_bytes(data)
+        try:
+            Path(args.output).write_bytes(data)
+        except OSError as exc:
+            raise InvalidInput(f"{args.output}: cannot write: {exc.strerror or exc}") from None
         print(f"wrote {args.output} ({len(data)} bytes)", file=sys.stderr)
     else:
         sys.stdout.buffer.write(data)

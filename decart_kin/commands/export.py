@@ -24,7 +24,7 @@ import sys
 from pathlib import Path
 
 from ..design import FIELD_MAP, FIELDS, Design, default_design, dumps, load
-from ..errors import InvalidDesign
+from ..errors import InvalidDesign, InvalidInput
 from ..models import design_urdf_bytes
 from ..serial import SERIAL_SUFFIX, serial_urdf_bytes
 from ..urdf_build import design_from_urdf
@@ -52,7 +52,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="change one design key (SI units; repeatable; the last one of a key wins); keys: --list",
     )
     p.add_argument("--serial", action="store_true", help="write DecARt-S, the serial twin, instead of DecARt")
-    p.add_argument("-o", "--output", metavar="OUT.urdf", help="URDF output file (default: stdout)")
+    p.add_argument(
+        "-o", "--output", metavar="OUT.urdf", help="URDF output file (default: stdout, unless only --design-out is given)"
+    )
     p.add_argument("--design-out", metavar="FILE.toml", help="also write the resulting design file (TOML)")
     p.add_argument("--list", action="store_true", help="list every key with unit, valid range and current value")
     p.add_argument("--json", action="store_true", help="with --list: print JSON")
@@ -133,6 +135,13 @@ def _list(design: Design, as_json: bool) -> None:
         print("  ".join(c.ljust(w) for c, w in zip(r[:4], widths, strict=True)) + "  " + r[4])
 
 
+def _write(path: str, data: bytes) -> None:
+    try:
+        Path(path).write_bytes(data)
+    except OSError as exc:
+        raise InvalidInput(f"{path}: cannot write: {exc.strerror or exc}") from None
+
+
 def run(args: argparse.Namespace) -> int:
     design = load_design_file(args.design, args.serial) if args.design else default_design()
     changes = parse_changes(args.changes)
@@ -143,10 +152,10 @@ def run(args: argparse.Namespace) -> int:
         return 0
     data = serial_urdf_bytes(design) if args.serial else design_urdf_bytes(design)
     if args.design_out:
-        Path(args.design_out).write_text(dumps(design), encoding="utf-8")
+        _write(args.design_out, dumps(design).encode("utf-8"))
         print(f"wrote {args.design_out}", file=sys.stderr)
     if args.output:
-        Path(args.output).write_bytes(data)
+        _write(args.output, data)
         what = "DecARt-S" if args.serial else "DecARt"
         print(f"wrote {args.output} ({what}, {len(data)} bytes)", file=sys.stderr)
     elif not args.design_out:
