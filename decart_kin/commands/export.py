@@ -53,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--serial", action="store_true", help="write DecARt-S, the serial twin, instead of DecARt")
     p.add_argument(
-        "-o", "--output", metavar="OUT.urdf", help="URDF output file (default: stdout, unless only --design-out is given)"
+        "-o", "--output", metavar="OUT.urdf", help="URDF output file (default: stdout unless only --design-out)"
     )
     p.add_argument("--design-out", metavar="FILE.toml", help="also write the resulting design file (TOML)")
     p.add_argument("--list", action="store_true", help="list every key with unit, valid range and current value")
