@@ -161,3 +161,11 @@ def test_cli_entry_point_writes_a_pinocchio_model(tmp_path):
     model = pin.buildModelFromUrdf(str(out))
     assert _effort(model, KNEE_JOINT) == 200.0
     np.testing.assert_array_equal(model.lowerPositionLimit[3], 0.0)
+
+
+def test_unwritable_output_is_an_error_naming_the_path(tmp_path, capsys):
+    target = tmp_path / "no" / "such" / "dir" / "x.urdf"
+    assert run("export", "-o", str(target)) == 2
+    assert str(target) in capsys.readouterr().err
+    assert run("convert-serial", str(ROOT / "urdf" / "decart.urdf"), "-o", str(target)) == 2
+    assert "cannot write" in capsys.readouterr().err
