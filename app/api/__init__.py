@@ -1,0 +1,11 @@
+"""REST API: one router per resource, thin routes calling :mod:`decart_kin`."""
+
+from fastapi import APIRouter
+
+from . import design, fast, health, kinematics, rods, scene, urdf
+
+router = APIRouter(prefix="/api")
+for _module in (health, kinematics, rods, design, urdf, fast, scene):
+    router.include_router(_module.router)
+
+__all__ = ["router"]

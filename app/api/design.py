@@ -1,0 +1,101 @@
+"""``GET/PUT /api/design``: the server's current design (validated; a failed PUT keeps the previous one)."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+from fastapi.responses import Response
+from pydantic import BaseModel, Field, FiniteFloat, model_validator
+
+from decart_kin.design import FIELDS, Design, dumps
+
+from .deps import MAX_TEXT_BYTES, State
+from .errors import BadInput
+
+router = APIRouter(tags=["design"])
+
+
+class FieldInfo(BaseModel):
+    key: str
+    unit: str
+    lower: float
+    upper: float
+    doc: str
+
+
+class DesignOut(BaseModel):
+    name: str
+    digest: str
+    values: dict[str, float] = Field(description="every flat key with its value (SI units)")
+    fields: list[FieldInfo] = Field(description="every key with its unit and valid range")
+    toml: str = Field(description="the design file")
+
+
+class DesignUpdate(BaseModel):
+    """Either some flat keys to change, or a whole design file (TOML text); not both."""
+
+    values: dict[str, FiniteFloat] | None = Field(None, examples=[{"thigh_length": 0.3}])
+    toml: str | None = Field(None, max_length=MAX_TEXT_BYTES, description="a complete design file (TOML)")
+
+    @model_validator(mode="after")
+    def _one_of(self) -> DesignUpdate:
+        if (self.values is None) == (self.toml is None):
+            raise ValueError("give exactly one of 'values' (flat keys to change) or 'toml' (a design file)")
+        return self
+
+
+def design_out(design: Design) -> DesignOut:
+    return DesignOut(
+        name=design.name,
+        digest=design.digest(),
+        values=design.values(),
+        fields=[FieldInfo(key=f.key, unit=f.unit, lower=f.lower, upper=f.upper, doc=f.doc) for f in FIELDS],
+        toml=dumps(design),
+    )
+
+
+def posted_design(base: Design, update: DesignUpdate) -> Design:
+    """The design an update describes, validated (not stored)."""
+    from decart_kin.design import loads
+
+    if update.toml is not None:
+        if len(update.toml.encode()) > MAX_TEXT_BYTES:
+            raise BadInput("toml", f"the design file is larger than {MAX_TEXT_BYTES} bytes", status_code=413)
+        return loads(update.toml, source="posted design")
+    return base.with_values(update.values or {})
+
+
+@router.get("/design", response_model=DesignOut)
+def get_design(state: State) -> DesignOut:
+    """The current design: values, valid ranges and the design file text."""
+    return design_out(state.design)
+
+
+@router.put("/design", response_model=DesignOut)
+def put_design(update: DesignUpdate, state: State) -> DesignOut:
+    """Change the current design. 422 listing every bad field with its valid range; the old design stays."""
+    if update.toml is not None:
+        if len(update.toml.encode()) > MAX_TEXT_BYTES:
+            raise BadInput("toml", f"the design file is larger than {MAX_TEXT_BYTES} bytes", status_code=413)
+        return design_out(state.replace_from_text(update.toml))
+    return design_out(state.update_values(update.values or {}))
+
+
+@router.post("/design/reset", response_model=DesignOut)
+def reset_design(state: State) -> DesignOut:
+    """Go back to the shipped default design."""
+    return design_out(state.reset())
+
+
+@router.get("/design/file", response_class=Response, responses={200: {"content": {"application/toml": {}}}})
+def design_file(state: State) -> Response:
+    """The current design as a design file (TOML), for ``decart --design FILE``."""
+    d = state.design
+    return Response(
+        dumps(d),
+        media_type="application/toml",
+        headers={"Content-Disposition": f'attachment; filename="{_safe(d.name)}.toml"'},
+    )
+
+
+def _safe(name: str) -> str:
+    return "".join(c if c.isalnum() or c in "-_." else "_" for c in name)[:64] or "design"

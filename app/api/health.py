@@ -1,0 +1,33 @@
+"""``GET /api/health``: liveness, version, where the 3D scene runs, which library parts are present."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+from pydantic import BaseModel
+
+import decart_kin
+
+from .. import lib
+from .deps import State
+
+router = APIRouter(tags=["health"])
+
+
+class Health(BaseModel):
+    status: str
+    version: str
+    design_digest: str
+    viser_port: int | None
+    libraries: dict[str, bool]
+
+
+@router.get("/health", response_model=Health)
+def health(state: State) -> Health:
+    """Liveness; ``viser_port`` is the port of the 3D scene (None when the scene is off)."""
+    return Health(
+        status="ok",
+        version=decart_kin.__version__,
+        design_digest=state.design.digest(),
+        viser_port=state.viser_port,
+        libraries=lib.availability(),
+    )
