@@ -305,7 +305,10 @@ def build_urdf(design: Design) -> yourdfpy.URDF:
 def urdf_bytes(urdf: yourdfpy.URDF | yourdfpy.Robot, design: Design | None = None) -> bytes:
     """Serialise a URDF (pretty XML, UTF-8); embeds ``design`` as a TOML comment when given."""
     robot = urdf if isinstance(urdf, yourdfpy.Robot) else urdf.robot
-    tree = _URDFWriter(robot=robot, build_scene_graph=False, load_meshes=False).write_xml()
+    writer = _URDFWriter(
+        robot=robot, build_scene_graph=False, load_meshes=False, filename_handler=yourdfpy.filename_handler_null
+    )
+    tree = writer.write_xml()
     root = tree.getroot()
     if design is not None:
         text = "".join(line for line in dumps(design).splitlines(True) if not line.startswith("#"))
