@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 from fastapi.responses import Response
-from pydantic import BaseModel, Field, FiniteFloat, model_validator
+from pydantic import BaseModel, ConfigDict, Field, FiniteFloat, model_validator
 
 from decart_kin.design import FIELDS, Design, dumps
 
@@ -32,6 +32,8 @@ class DesignOut(BaseModel):
 
 class DesignUpdate(BaseModel):
     """Either some flat keys to change, or a whole design file (TOML text); not both."""
+
+    model_config = ConfigDict(extra="forbid")
 
     values: dict[str, FiniteFloat] | None = Field(None, examples=[{"thigh_length": 0.3}])
     toml: str | None = Field(None, max_length=MAX_TEXT_BYTES, description="a complete design file (TOML)")

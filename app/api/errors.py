@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 
 from decart_kin.design import Design
@@ -29,7 +30,27 @@ def check_joint_range(design: Design, field: str, joint: str, value: float) -> N
         raise BadInput(field, f"{value!r} rad is outside the range of {joint}: [{r.lower:g}, {r.upper:g}] rad")
 
 
+def _validation_body(exc: RequestValidationError) -> dict:
+    """pydantic's errors as JSON-safe dicts (no NaN inputs, no exception objects), plus the field names."""
+    from ..lib import jsonable
+
+    errors, fields = [], []
+    for e in exc.errors():
+        loc = [str(x) for x in e.get("loc", ())]
+        field = ".".join(loc[1:] if loc and loc[0] in ("body", "query", "path") else loc) or "<body>"
+        fields.append(field)
+        errors.append({"loc": loc, "field": field, "msg": str(e.get("msg", "")), "type": str(e.get("type", "")),
+                       "input": jsonable(e.get("input")) if isinstance(e.get("input"), (int, float, str, bool))
+                       else None})
+    return {"detail": errors, "fields": fields,
+            "message": "; ".join(f"{f}: {e['msg']}" for f, e in zip(fields, errors, strict=True))}
+
+
 def install(app: FastAPI) -> None:
+    @app.exception_handler(RequestValidationError)
+    async def _validation(_: Request, exc: RequestValidationError) -> JSONResponse:
+        return JSONResponse(status_code=422, content=_validation_body(exc))
+
     @app.exception_handler(BadInput)
     async def _bad_input(_: Request, exc: BadInput) -> JSONResponse:
         return JSONResponse(

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from fastapi import APIRouter
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field
 
 from .. import lib
 from ..jobs import fast_job
@@ -16,6 +16,8 @@ router = APIRouter(tags=["fast"])
 
 
 class FastRequest(BaseModel):
+
+    model_config = ConfigDict(extra="forbid")
     serial: bool = Field(False, description="run on DecARt-S (the serial twin) instead of DecARt")
     params: dict[str, Any] | None = Field(None, description="FastParams overrides (gains, resolution, ...)")
 

@@ -6,7 +6,7 @@ from typing import Literal
 
 import numpy as np
 from fastapi import APIRouter
-from pydantic import BaseModel, Field, FiniteFloat
+from pydantic import BaseModel, ConfigDict, Field, FiniteFloat
 
 from decart_kin.conventions import ACTUATED_JOINTS, SOLE_FRAME
 from decart_kin.kinematics import forward_kinematics, inverse_kinematics, joint_dict
@@ -19,6 +19,8 @@ router = APIRouter(tags=["kinematics"])
 
 class IKRequest(BaseModel):
     """A sole target in the ``hip_mount`` frame (x forward, y left; height below the hip-pitch axis)."""
+
+    model_config = ConfigDict(extra="forbid")
 
     x: FiniteFloat = Field(0.0, description="sole x, forward [m]")
     y: FiniteFloat = Field(0.0, description="sole y, left [m]")
@@ -45,6 +47,8 @@ class IKResponse(BaseModel):
 
 
 class FKRequest(BaseModel):
+
+    model_config = ConfigDict(extra="forbid")
     joints: dict[str, FiniteFloat] = Field(
         description=f"the six actuated joints [rad]: {', '.join(ACTUATED_JOINTS)}",
         examples=[{j: 0.0 for j in ACTUATED_JOINTS} | {"leg_length": -0.6, "ankle_pitch": -0.6}],

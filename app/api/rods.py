@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from fastapi import APIRouter
-from pydantic import BaseModel, Field, FiniteFloat
+from pydantic import BaseModel, ConfigDict, Field, FiniteFloat
 
 from .. import lib
 from .deps import State
@@ -15,6 +15,8 @@ router = APIRouter(tags=["rods"])
 
 
 class RodsRequest(BaseModel):
+
+    model_config = ConfigDict(extra="forbid")
     leg_length: FiniteFloat = Field(-0.6, description="leg-length joint [rad] (0 stretched, negative bent)")
     ankle_roll: FiniteFloat = Field(0.0, description="ankle roll joint [rad]")
     ankle_pitch: FiniteFloat = Field(0.0, description="ankle pitch joint [rad]")

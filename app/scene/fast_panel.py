@@ -67,7 +67,10 @@ def _limiting(v) -> str:
     if v is None:
         return "–"
     if isinstance(v, dict):
-        return ", ".join(f"{k}: {x}" for k, x in v.items() if x not in (None, "", [], {}))[:80] or "–"
+        kind, joint = v.get("kind"), v.get("joint")
+        if kind in (None, "none"):
+            return "tracking (no limit saturated)"
+        return f"{kind} of {joint}" if joint else str(kind)
     if isinstance(v, (list, tuple)):
         return ", ".join(str(x) for x in v)[:80] or "–"
     return str(v)[:80]

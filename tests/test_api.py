@@ -1,0 +1,290 @@
+"""The REST API through FastAPI's TestClient: every route, every error path; no input gives a 5xx (except 503
+for a library part not in this build)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+
+from app import lib
+from app.main import create_app
+from decart_kin.conventions import ACTUATED_JOINTS
+from decart_kin.design import dumps, loads
+
+
+@pytest.fixture()
+def client():
+    with TestClient(create_app(scene=False)) as c:  # a fresh server state per test
+        yield c
+
+
+def ik(client, **target):
+    return client.post("/api/ik", json=target)
+
+
+# health ---------------------------------------------------------------------------------------------
+
+
+def test_health_reports_version_design_and_libraries(client):
+    r = client.get("/api/health")
+    assert r.status_code == 200
+    body = r.json()
+    assert body["status"] == "ok" and body["viser_port"] is None
+    assert set(body["libraries"]) == {"rods", "serial", "fast"}
+    assert len(body["design_digest"]) == 16
+
+
+def test_openapi_and_landing_page_are_served(client):
+    assert client.get("/docs").status_code == 200
+    paths = client.get("/openapi.json").json()["paths"]
+    for p in ("/api/health", "/api/ik", "/api/fk", "/api/rods", "/api/design", "/api/urdf", "/api/fast",
+              "/api/fast/{job_id}"):
+        assert p in paths
+    page = client.get("/")
+    assert page.status_code == 200 and "/docs" in page.text and "/api/urdf" in page.text
+    assert client.get("/static/index.html").status_code == 200
+
+
+# IK / FK --------------------------------------------------------------------------------------------
+
+
+def test_ik_reaches_the_target_and_fk_confirms(client):
+    r = ik(client, x=0.05, y=-0.02, height=0.6, roll=0.05, pitch=0.1, yaw=0.1)
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["fk_error_m"] < 1e-9
+    assert np.allclose(body["fk"]["position_m"], [0.05, -0.02, -0.6], atol=1e-9)
+    assert set(ACTUATED_JOINTS) <= set(body["joints"]) and "knee_upper" in body["joints"]
+    assert len(body["q"]) == 6
+
+
+def test_ik_published_form_is_available(client):
+    r = ik(client, x=0.0, y=0.0, height=0.6, form="published")
+    assert r.status_code == 200 and r.json()["form"] == "published"
+
+
+def test_ik_out_of_reach_is_422_naming_the_reachable_range(client):
+    r = ik(client, x=0.0, height=0.95)
+    assert r.status_code == 422
+    body = r.json()
+    assert "out of reach" in body["detail"] and "reaches" in body["detail"]
+    assert body["error"] == "UnreachableTarget"
+
+
+@pytest.mark.parametrize(
+    "payload",
+    [
+        '{"x": NaN, "height": 0.6}',
+        '{"x": Infinity}',
+        '{"x": "forward"}',
+        '{"form": "approximate"}',
+        "[1, 2, 3]",
+        "not json",
+    ],
+)
+def test_ik_bad_input_is_422_naming_the_field(client, payload):
+    r = client.post("/api/ik", content=payload, headers={"content-type": "application/json"})
+    assert r.status_code == 422
+    assert "detail" in r.json()
+
+
+def test_fk_undoes_ik(client):
+    q = ik(client, x=0.1, y=0.03, height=0.55, pitch=-0.2).json()["q"]
+    r = client.post("/api/fk", json={"joints": dict(zip(ACTUATED_JOINTS, q, strict=True))})
+    assert r.status_code == 200
+    assert np.allclose(r.json()["fk"]["position_m"], [0.1, 0.03, -0.55], atol=1e-9)
+
+
+def test_fk_refuses_missing_unknown_and_out_of_range_joints(client):
+    good = dict.fromkeys(ACTUATED_JOINTS, 0.0)
+    missing = dict(good)
+    missing.pop("leg_length")
+    r = client.post("/api/fk", json={"joints": missing})
+    assert r.status_code == 422 and r.json()["field"] == "joints" and "leg_length" in r.json()["detail"]
+    r = client.post("/api/fk", json={"joints": good | {"knee": 0.1}})
+    assert r.status_code == 422 and "knee" in r.json()["detail"]
+    r = client.post("/api/fk", json={"joints": good | {"leg_length": 0.5}})
+    assert r.status_code == 422
+    body = r.json()
+    assert body["field"] == "joints.leg_length" and "[-1.45, 0]" in body["detail"]
+    assert client.post("/api/fk", json={"joints": "all zero"}).status_code == 422
+
+
+# rods -----------------------------------------------------------------------------------------------
+
+
+def test_rods_answers_or_says_it_is_not_available(client):
+    r = client.post("/api/rods", json={"leg_length": -0.6, "ankle_roll": 0.0, "ankle_pitch": -0.3})
+    if lib.available("rods"):
+        assert r.status_code == 200, r.text
+        body = r.json()
+        assert body["rods"] and {"front", "rear"} >= {rod["set"] for rod in body["rods"]}
+        assert any(rod["active"] for rod in body["rods"])
+    else:
+        assert r.status_code == 503 and "not available yet" in r.json()["detail"]
+
+
+def test_rods_refuses_joint_values_out_of_range(client):
+    r = client.post("/api/rods", json={"leg_length": 0.3})
+    assert r.status_code == 422 and r.json()["field"] == "leg_length" and "rad" in r.json()["detail"]
+    r = client.post("/api/rods", json={"ankle_roll": "left"})
+    assert r.status_code == 422
+
+
+# design ---------------------------------------------------------------------------------------------
+
+
+def test_get_design_lists_values_and_valid_ranges(client):
+    body = client.get("/api/design").json()
+    assert body["values"]["thigh_length"] == pytest.approx(0.29)
+    f = {x["key"]: x for x in body["fields"]}
+    assert f["thigh_length"]["unit"] == "m" and f["thigh_length"]["lower"] < f["thigh_length"]["upper"]
+    assert loads(body["toml"]).digest() == body["digest"]
+
+
+def test_put_design_values_changes_the_design_everywhere(client):
+    before = client.get("/api/design").json()["digest"]
+    r = client.put("/api/design", json={"values": {"thigh_length": 0.31, "foot_mass": 0.6}})
+    assert r.status_code == 200, r.text
+    after = r.json()
+    assert after["digest"] != before and after["values"]["thigh_length"] == 0.31
+    assert client.get("/api/health").json()["design_digest"] == after["digest"]
+    assert b"0.31" in client.get("/api/design/file").content
+
+
+def test_put_design_lists_every_bad_field_and_keeps_the_previous_design(client):
+    before = client.get("/api/design").json()
+    r = client.put("/api/design", json={"values": {"thigh_length": 5.0, "foot_mass": -1.0, "no_such_key": 1.0}})
+    assert r.status_code == 422
+    r = client.put("/api/design", json={"values": {"thigh_length": 5.0, "foot_mass": -1.0}})
+    assert r.status_code == 422
+    body = r.json()
+    assert set(body["fields"]) == {"thigh_length", "foot_mass"}
+    assert any("valid range [0.05, 1]" in p for p in body["problems"])
+    assert client.get("/api/design").json() == before
+
+
+@pytest.mark.parametrize(
+    "payload",
+    [
+        {},
+        {"values": {"thigh_length": 0.3}, "toml": "schema = 1"},
+        {"values": {"thigh_length": "long"}},
+        {"values": ["thigh_length"]},
+        {"toml": 42},
+    ],
+)
+def test_put_design_malformed_bodies_are_422(client, payload):
+    assert client.put("/api/design", json=payload).status_code == 422
+
+
+def test_put_design_file_text_validates_it(client):
+    text = dumps(loads(client.get("/api/design").json()["toml"]).with_values({"shin_mass": 0.5}))
+    r = client.put("/api/design", json={"toml": text})
+    assert r.status_code == 200 and r.json()["values"]["shin_mass"] == 0.5
+    r = client.put("/api/design", json={"toml": "this is [not toml"})
+    assert r.status_code == 422 and "TOML" in r.json()["detail"]
+    r = client.put("/api/design", json={"toml": text.replace("shin_mass = 0.5", "shin_mass = 500.0")})
+    assert r.status_code == 422 and r.json()["fields"] == ["shin_mass"]
+    assert client.get("/api/design").json()["values"]["shin_mass"] == 0.5  # unchanged by the failures
+    r = client.put("/api/design", json={"toml": "x" * 1_000_001})
+    assert 400 <= r.status_code < 500
+
+
+def test_design_reset_and_file_round_trip(client):
+    client.put("/api/design", json={"values": {"thigh_length": 0.33}})
+    r = client.post("/api/design/reset")
+    assert r.status_code == 200 and r.json()["values"]["thigh_length"] == pytest.approx(0.29)
+    f = client.get("/api/design/file")
+    assert f.status_code == 200 and "attachment" in f.headers["content-disposition"]
+    assert loads(f.text).digest() == r.json()["digest"]
+
+
+# URDF -----------------------------------------------------------------------------------------------
+
+
+def test_urdf_download_loads_in_pinocchio(client):
+    import pinocchio as pin
+
+    r = client.get("/api/urdf")
+    assert r.status_code == 200 and r.headers["content-type"].startswith("application/xml")
+    model = pin.buildModelFromXML(r.text, mimic=True)
+    assert model.nq == 6
+
+
+def test_serial_urdf_download(client):
+    r = client.get("/api/urdf", params={"serial": "true"})
+    if not lib.available("serial"):
+        assert r.status_code == 503
+        return
+    import pinocchio as pin
+
+    assert r.status_code == 200
+    model = pin.buildModelFromXML(r.text)
+    assert "knee" in list(model.names) and "leg_length" not in list(model.names)
+
+
+def test_urdf_of_a_posted_design_does_not_change_the_current_one(client):
+    before = client.get("/api/urdf").content
+    r = client.post("/api/urdf", json={"values": {"thigh_length": 0.35}})
+    assert r.status_code == 200 and r.content != before
+    assert client.get("/api/urdf").content == before
+    r = client.post("/api/urdf", json={"values": {"thigh_length": 3.0}})
+    assert r.status_code == 422 and r.json()["fields"] == ["thigh_length"]
+    assert client.get("/api/urdf", params={"serial": "maybe"}).status_code == 422
+
+
+# FAST jobs ------------------------------------------------------------------------------------------
+
+
+def test_fast_job_runs_to_a_result_or_says_it_is_not_available(client):
+    r = client.post("/api/fast", json={})
+    if not lib.available("fast"):
+        assert r.status_code == 503
+        return
+    assert r.status_code == 202, r.text
+    job = r.json()
+    assert job["status"] in ("queued", "running")
+    done = client.app.state.explorer.jobs.wait(job["id"], timeout_s=60)
+    assert done["status"] == "done", done
+    body = client.get(f"/api/fast/{job['id']}").json()
+    assert body["status"] == "done" and body["progress"] == 1.0
+    assert body["result"]["fast_s"] > 0 and body["result"]["trials"]
+
+
+def test_fast_job_can_be_cancelled(client):
+    if not lib.available("fast"):
+        pytest.skip("decart_kin.fast is not in this build")
+    job = client.post("/api/fast", json={"serial": True}).json()
+    r = client.delete(f"/api/fast/{job['id']}")
+    assert r.status_code == 200
+    done = client.app.state.explorer.jobs.wait(job["id"], timeout_s=60)
+    assert done["status"] in ("cancelled", "done")  # a run that finished before the cancel stays done
+
+
+def test_fast_unknown_job_and_bad_parameters(client):
+    r = client.get("/api/fast/nosuchjob")
+    assert r.status_code == 404 and r.json()["field"] == "id"
+    assert client.delete("/api/fast/nosuchjob").status_code == 404
+    if lib.available("fast"):
+        r = client.post("/api/fast", json={"params": {"no_such_gain": 1.0}})
+        assert r.status_code == 422 and "no_such_gain" in r.json()["detail"]
+        r = client.post("/api/fast", json={"params": {"dt_s": -1.0}})
+        assert r.status_code == 422 and "dt_s" in r.json()["detail"]
+    assert client.post("/api/fast", json={"serial": "sometimes"}).status_code == 422
+
+
+def test_scene_lists_no_tabs_without_viser(client):
+    assert client.get("/api/scene").json() == {"viser_port": None, "sessions": []}
+
+
+@pytest.mark.parametrize("method,path", [
+    ("post", "/api/ik"), ("post", "/api/fk"), ("post", "/api/rods"), ("put", "/api/design"),
+    ("post", "/api/urdf"), ("post", "/api/fast"),
+])
+@pytest.mark.parametrize("payload", ["", "{", "null", '{"x": {"y": []}}', '"text"'])
+def test_no_garbage_gives_a_server_error(client, method, path, payload):
+    r = client.request(method, path, content=payload, headers={"content-type": "application/json"})
+    missing = r.status_code == 503 and "not available yet" in r.text
+    assert 400 <= r.status_code < 500 or r.status_code in (200, 202) or missing, (r.status_code, r.text)
