@@ -18,8 +18,10 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
+from . import rods_geometry
 from .conventions import ACTUATED_JOINTS, MOTORS
 from .errors import InvalidDesign
+from .rods_geometry import RodGeometry
 
 #: The default design file, shipped inside the package.
 DEFAULT_DESIGN_PATH = Path(__file__).resolve().parent / "data" / "decart.toml"
@@ -124,6 +126,7 @@ FIELDS: tuple[FieldSpec, ...] = (
             FieldSpec(f"{m}.velocity", "rad/s", 0.1, 500.0, f"no-load speed of {m}"),
         )
     )
+    + tuple(FieldSpec(f"rods.{k}", u, lo, hi, d) for k, u, lo, hi, d in rods_geometry.SPECS)
 )
 FIELD_MAP: Mapping[str, FieldSpec] = MappingProxyType({f.key: f for f in FIELDS})
 
@@ -137,8 +140,10 @@ class Design:
     masses: Masses
     joints: Mapping[str, JointRange]
     motors: Mapping[str, Motor]
-    #: Sections this module does not interpret (e.g. ``rods``), kept verbatim.
+    #: Sections this module does not interpret, kept verbatim.
     extra: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
+    #: The ankle rod linkage (``[rods]``, see :mod:`decart_kin.rods`); None when the file has no such section.
+    rods: RodGeometry | None = None
 
     # -- the paper's names -------------------------------------------------
     @property
@@ -181,12 +186,16 @@ class Design:
             section = self.geometry if hasattr(self.geometry, key) else self.masses
             return float(getattr(section, key))
         owner, attr = key.split(".", 1)
+        if owner == rods_geometry.SECTION:
+            if self.rods is None:
+                raise InvalidDesign([f"{key}: this design has no [rods] section"])
+            return float(getattr(self.rods, attr))
         table = self.joints if owner in self.joints else self.motors
         return float(getattr(table[owner], attr))
 
     def values(self) -> dict[str, float]:
         """Every flat key with its value."""
-        return {f.key: self.get(f.key) for f in FIELDS}
+        return {f.key: self.get(f.key) for f in FIELDS if self.rods is not None or not f.key.startswith("rods.")}
 
     def with_values(self, changes: Mapping[str, float]) -> Design:
         """A new, validated design with some flat keys changed; raises InvalidDesign naming every bad one."""
@@ -202,6 +211,11 @@ class Design:
                 data[section][key] = value
             else:
                 owner, attr = key.split(".", 1)
+                if owner == rods_geometry.SECTION:
+                    if "rods" not in data:
+                        raise InvalidDesign([f"{key}: this design has no [rods] section"], source="changes")
+                    data["rods"][attr] = value
+                    continue
                 section = "joints" if owner in data["joints"] else "motors"
                 data[section][owner][attr] = value
         return from_dict(data, source="changes")
@@ -240,7 +254,7 @@ def from_dict(data: Mapping[str, Any], source: str = "design") -> Design:
     problems: list[str] = []
     if not isinstance(data, Mapping):
         raise InvalidDesign(["<root>: expected a table"], source)
-    known = {"schema", "name", "geometry", "masses", "joints", "motors"}
+    known = {"schema", "name", "geometry", "masses", "joints", "motors", rods_geometry.SECTION}
     name = data.get("name", "decart_leg")
     if not isinstance(name, str) or not name:
         problems.append(f"name: {name!r} must be a non-empty string")
@@ -315,17 +329,29 @@ def from_dict(data: Mapping[str, Any], source: str = "design") -> Design:
                 f"leg_length.lower: {lo!r} folds the leg to {shortest:.3f} m between hip and ankle; "
                 "it must stay above 0.05 m (raise leg_length.lower or lengthen hip_link_length/knee_link_length)"
             )
+    rods = None
+    if rods_geometry.SECTION in data:
+        rods = rods_geometry.parse(data[rods_geometry.SECTION], problems)
     if problems:
         raise InvalidDesign(problems, source)
     extra = {k: v for k, v in data.items() if k not in known}
-    return Design(
+    design = Design(
         name=name,
         geometry=Geometry(**geo),
         masses=Masses(**mas),
         joints=MappingProxyType(joints),
         motors=MappingProxyType(motors),
         extra=MappingProxyType(extra),
+        rods=rods,
     )
+    if rods is not None:
+        # Loop closure and dead centres over the joint ranges (the solver lives in decart_kin.rods).
+        from .rods import check_rods
+
+        problems = check_rods(design)
+        if problems:
+            raise InvalidDesign(problems, source)
+    return design
 
 
 def loads(text: str, source: str = "design") -> Design:
@@ -365,6 +391,8 @@ def to_dict(design: Design) -> dict[str, Any]:
     out["masses"] = dataclasses.asdict(design.masses)
     out["joints"] = {j: dataclasses.asdict(r) for j, r in design.joints.items()}
     out["motors"] = {m: dataclasses.asdict(v) for m, v in design.motors.items()}
+    if design.rods is not None:
+        out[rods_geometry.SECTION] = dataclasses.asdict(design.rods)
     for k, v in design.extra.items():
         out[k] = _plain(v)
     return out
@@ -415,6 +443,8 @@ def dumps(design: Design) -> str:
         table(f"joints.{j}", r, prefix=f"{j}.")
     for m, v in data["motors"].items():
         table(f"motors.{m}", v, prefix=f"{m}.")
+    if rods_geometry.SECTION in data:
+        table(rods_geometry.SECTION, data[rods_geometry.SECTION], prefix="rods.")
 
     def extra(header: str, values: Mapping[str, Any]) -> None:
         scalars = {k: v for k, v in values.items() if not isinstance(v, Mapping)}
@@ -425,6 +455,6 @@ def dumps(design: Design) -> str:
             extra(f"{header}.{k}", v)
 
     for k, v in data.items():
-        if k not in ("schema", "name", "geometry", "masses", "joints", "motors"):
+        if k not in ("schema", "name", "geometry", "masses", "joints", "motors", rods_geometry.SECTION):
             extra(k, v)
     return "\n".join(lines) + "\n"

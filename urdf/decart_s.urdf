@@ -79,6 +79,25 @@ source = "Unitree G1 ankle: 35 N·m, 30 rad/s (g1_29dof_rev_1_0.urdf)"
 effort = 35.0  # [N·m]
 velocity = 30.0  # [rad/s]
 source = "Unitree G1 ankle: 35 N·m, 30 rad/s (g1_29dof_rev_1_0.urdf)"
+
+[rods]
+motor_x = -0.02  # [m]
+motor_height = 0.04  # [m]
+lateral_offset = 0.03  # [m]
+thigh_crank_radius = 0.03  # [m]
+thigh_front_phase = -0.6632  # [rad]
+thigh_rear_phase = -2.234  # [rad]
+knee_crank_radius = 0.025  # [m]
+knee_front_phase = -0.1041  # [rad]
+knee_rear_phase = -1.6749  # [rad]
+lever_radius = 0.06  # [m]
+foot_x = 0.035103  # [m]
+foot_z = -0.019177  # [m]
+foot_lateral_offset = 0.03  # [m]
+pushrod_length_over_shin = 0.000688  # [m]
+ankle_pitch_lower = -1.6  # [rad]
+ankle_pitch_upper = 0.6  # [rad]
+ankle_roll_limit = 0.6  # [rad]
 -->
   <link name="hip_mount">
     <visual name="pelvis_stub">
