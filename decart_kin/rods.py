@@ -744,7 +744,8 @@ def check_rods(design: Design, n_knee: int = 61, n_pitch: int = 41, n_roll: int 
             f"rods.knee_front_phase: front and rear rods are both within "
             f"{math.degrees(DEAD_CENTRE_LIMIT_RAD):g} deg of a dead centre at leg_length = {j3[k]:.4f}, "
             f"ankle_roll = {roll[i, j]:.4f}, ankle_pitch = {pitch[i, j]:.4f} rad "
-            f"(front {math.degrees(front[k, i, j]):.2f}, rear {math.degrees(rear[k, i, j]):.2f} deg; {int(both.sum())} grid poses); change the thigh/knee phases"
+            f"(front {math.degrees(front[k, i, j]):.2f}, rear {math.degrees(rear[k, i, j]):.2f} deg; "
+            f"{int(both.sum())} grid poses); change the thigh/knee phases"
         )
     del g
     return problems
