@@ -1,0 +1,41 @@
+"""FAST, the Fastest Achievable Swing Time of a fixed-base leg (DECART.md §6).
+
+A cubic-spline swing (OCS2-style) of length L between the leg tilted 30° back and forward is tracked
+by a task-space inverse-dynamics QP (Pinocchio + proxsuite) with torque and velocity limits, and the
+commanded torques are integrated with the full dynamics. FAST is the shortest passing duration.
+
+Public API::
+
+    from decart_kin.fast import FastParams, FastResult, LegSpec, fast_for_design, fast_for_urdf
+"""
+
+from .controller import QPProblem, QPSolution, TaskSpaceQP
+from .geometry import SwingGeometry, swing_geometry
+from .leg import LegSpec, leg_for_design, leg_from_urdf
+from .params import FastParams
+from .search import FastResult, fast_for_design, fast_for_leg, fast_for_urdf, first_non_monotone, scan
+from .simulate import Saturation, TrialResult, TrialRunner, run_trial
+from .swing import CubicSwing
+
+__all__ = [
+    "CubicSwing",
+    "FastParams",
+    "FastResult",
+    "LegSpec",
+    "QPProblem",
+    "QPSolution",
+    "Saturation",
+    "SwingGeometry",
+    "TaskSpaceQP",
+    "TrialResult",
+    "TrialRunner",
+    "fast_for_design",
+    "fast_for_leg",
+    "fast_for_urdf",
+    "first_non_monotone",
+    "leg_for_design",
+    "leg_from_urdf",
+    "run_trial",
+    "scan",
+    "swing_geometry",
+]

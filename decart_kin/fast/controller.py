@@ -1,0 +1,195 @@
+"""Task-space inverse dynamics: one QP per control step over the joint accelerations, solved with proxsuite.
+
+Decision variable: the joint accelerations ``a`` (nv,) [rad/s²]. Cost (TSID-style weighted tasks):
+
+    w_f |J a + J̇v - a_foot*|² + w_p |a - a_post*|²
+
+* foot position task: ``J`` the (3, nv) linear Jacobian of the foot point (LOCAL_WORLD_ALIGNED),
+  ``J̇v`` the *classical* acceleration of the foot point at zero joint acceleration (the spatial
+  acceleration's linear part misses ω × v), ``a_foot* = a_ref + Kp (p_ref - p) + Kd (v_ref - J v)``;
+* posture regularisation ``a_post* = Kp_q (q_post - q) - Kd_q v`` toward the neutral (or start) pose.
+
+Constraints:
+
+* torque limits through the equations of motion: ``τ = M a + h`` with ``-τ_max <= τ <= τ_max``, i.e.
+  ``-τ_max - h <= M a <= τ_max - h`` (M from ``crba`` in its WORLD convention: with mimic joints and
+  a reused Data the LOCAL one accumulates stale terms in Pinocchio 4.1; h from ``nle``; with mimic joints nv counts the
+  independent joints and τ is the generalized force of each, e.g. the leg-length motor's torque);
+* velocity limits as acceleration bounds: ``(-v_max - v)/dt <= a <= (v_max - v)/dt`` (so that
+  ``v + a dt`` is within the limits, matching the semi-implicit Euler step);
+* optionally joint position limits: ``(q_min - q - v dt)/dt² <= a <= (q_max - q - v dt)/dt²``.
+
+When the bounds and the torque limits cannot hold together (braking would need more torque than the
+motor has), the step is solved again with the torque limits only, and the step is counted as
+``relaxed`` (torque limits are never relaxed).
+
+:meth:`TaskSpaceQP.build` returns the problem as an inspectable :class:`QPProblem`; :meth:`TaskSpaceQP.solve`
+solves it with a proxsuite dense QP object that is created once and warm-started with the previous step.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .leg import LegSpec
+from .params import FastParams
+
+#: Stand-in for an infinite bound in proxsuite.
+BIG = 1e20
+
+
+@dataclass
+class QPProblem:
+    """One control step's QP: min ½ aᵀHa + gᵀa  s.t.  l <= C a <= u,  lb <= a <= ub, plus its ingredients.
+
+    Attributes:
+        H (nv, nv), g (nv,): cost. C (nv, nv) = M, l/u (nv,): torque rows. lb/ub (nv,): acceleration bounds.
+        M (nv, nv) [kg·m²], h (nv,) [N·m]: mass matrix and nonlinear effects at (q, v).
+        J (3, nv) [m]: foot linear Jacobian; drift (3,) [m/s²]: classical foot acceleration at a = 0.
+        p_foot (3,) [m], v_foot (3,) [m/s]: foot position and velocity; a_foot_des (3,) [m/s²].
+        q (nq,), v (nv,): the state the problem was built at.
+    """
+
+    H: np.ndarray
+    g: np.ndarray
+    C: np.ndarray
+    l: np.ndarray
+    u: np.ndarray
+    lb: np.ndarray
+    ub: np.ndarray
+    M: np.ndarray
+    h: np.ndarray
+    J: np.ndarray
+    drift: np.ndarray
+    p_foot: np.ndarray
+    v_foot: np.ndarray
+    a_foot_des: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+
+
+@dataclass
+class QPSolution:
+    """The solved step: accelerations a (nv,) [rad/s²], torques τ = M a + h (nv,) [N·m], solver status.
+
+    Attributes:
+        relaxed: the acceleration bounds had to be dropped (torque limits kept).
+        ok: proxsuite reported PROXQP_SOLVED.
+        iterations: proxsuite iterations.
+    """
+
+    a: np.ndarray
+    tau: np.ndarray
+    relaxed: bool
+    ok: bool
+    iterations: int
+
+
+def _limits(values: np.ndarray, scale: float) -> np.ndarray:
+    out = np.asarray(values, dtype=float) * scale
+    out = np.where((out <= 0) | ~np.isfinite(out), BIG, out)
+    return np.minimum(out, BIG)
+
+
+class TaskSpaceQP:
+    """The per-step QP controller of a leg (preallocated; not thread-safe: one per trial runner)."""
+
+    def __init__(self, leg: LegSpec, params: FastParams, q_posture: np.ndarray):
+        import pinocchio as pin
+        from proxsuite import proxqp
+
+        self.pin = pin
+        self.leg = leg
+        self.params = params
+        m = leg.model
+        self.model = m
+        self.data = m.createData()
+        self.nv = nv = m.nv
+        self.fid = leg.foot_frame_id
+        self.tau_max = _limits(m.effortLimit, params.torque_limit_scale)
+        self.v_max = _limits(m.velocityLimit, params.velocity_limit_scale)
+        self.q_min = np.where(np.isfinite(m.lowerPositionLimit), m.lowerPositionLimit, -BIG)
+        self.q_max = np.where(np.isfinite(m.upperPositionLimit), m.upperPositionLimit, BIG)
+        self.q_posture = np.array(q_posture, dtype=float)
+        self.vector_space = m.nq == m.nv
+        self.zero_v = np.zeros(nv)
+        self.eye = np.eye(nv)
+        self._lwa = pin.LOCAL_WORLD_ALIGNED
+        self._world = pin.Convention.WORLD
+        self._solved = proxqp.QPSolverOutput.PROXQP_SOLVED
+        self._qp = self._new_qp(proxqp, nv, box=True)
+        self._qp_t = self._new_qp(proxqp, nv, box=False)
+        self._init = False
+        self._init_t = False
+        self.big_box = np.full(nv, BIG)
+
+    def _new_qp(self, proxqp, nv: int, box: bool):
+        qp = proxqp.dense.QP(nv, 0, nv, box)
+        qp.settings.eps_abs = self.params.qp_eps_abs
+        qp.settings.eps_rel = 0.0
+        qp.settings.verbose = False
+        qp.settings.max_iter = 200  # the steps take 2-10 iterations; infeasible ones are cut short
+        qp.settings.max_iter_in = 100
+        qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        return qp
+
+    def kinematics(self, q: np.ndarray, v: np.ndarray):
+        """(p_foot (3,), v_foot (3,), J (3, nv), drift (3,)) at (q, v); drift = classical foot acceleration at a = 0."""
+        pin, m, d = self.pin, self.model, self.data
+        pin.forwardKinematics(m, d, q, v, self.zero_v)
+        pin.computeJointJacobians(m, d)
+        pin.updateFramePlacement(m, d, self.fid)
+        J = pin.getFrameJacobian(m, d, self.fid, self._lwa)[:3]
+        drift = pin.getFrameClassicalAcceleration(m, d, self.fid, self._lwa).linear
+        p = d.oMf[self.fid].translation.copy()
+        return p, J @ v, J, drift
+
+    def build(self, q: np.ndarray, v: np.ndarray, p_ref: np.ndarray, v_ref: np.ndarray,
+              a_ref: np.ndarray) -> QPProblem:
+        """The QP of one control step at state (q, v) tracking (p_ref, v_ref, a_ref) (3,) each."""
+        pin, m, d, P = self.pin, self.model, self.data, self.params
+        p, vf, J, drift = self.kinematics(q, v)
+        M = pin.crba(m, d, q, self._world)  # LOCAL convention accumulates with mimic joints (Pinocchio 4.1)
+        h = pin.nle(m, d, q, v)
+        a_des = a_ref + P.foot_kp * (p_ref - p) + P.foot_kd * (v_ref - vf)
+        dq = (self.q_posture - q) if self.vector_space else pin.difference(m, q, self.q_posture)
+        a_post = P.posture_kp * dq - P.posture_kd * v
+        wf, wp = P.foot_weight, P.posture_weight
+        H = wf * (J.T @ J) + wp * self.eye
+        g = -wf * (J.T @ (a_des - drift)) - wp * a_post
+        dt = P.dt_s
+        lb = (-self.v_max - v) / dt
+        ub = (self.v_max - v) / dt
+        if P.position_limits and self.vector_space:
+            lb = np.maximum(lb, (self.q_min - q - v * dt) / (dt * dt))
+            ub = np.minimum(ub, (self.q_max - q - v * dt) / (dt * dt))
+        return QPProblem(H, g, M, -self.tau_max - h, self.tau_max - h, lb, ub, M, h, J, drift, p, vf, a_des, q, v)
+
+    def solve(self, pb: QPProblem) -> QPSolution:
+        """Solve ``pb`` (warm start from the previous step); falls back to torque limits only if infeasible."""
+        relaxed = False
+        ok = False
+        qp = self._qp
+        if np.all(pb.lb <= pb.ub):
+            if self._init:
+                qp.update(pb.H, pb.g, None, None, pb.C, pb.l, pb.u, pb.lb, pb.ub, update_preconditioner=False)
+            else:
+                qp.init(pb.H, pb.g, None, None, pb.C, pb.l, pb.u, pb.lb, pb.ub)
+                self._init = True
+            qp.solve()
+            ok = qp.results.info.status == self._solved
+        if not ok:
+            relaxed = True
+            qp = self._qp_t
+            if self._init_t:
+                qp.update(pb.H, pb.g, None, None, pb.C, pb.l, pb.u, update_preconditioner=False)
+            else:
+                qp.init(pb.H, pb.g, None, None, pb.C, pb.l, pb.u)
+                self._init_t = True
+            qp.solve()
+            ok = qp.results.info.status == self._solved
+        a = qp.results.x.copy()
+        tau = pb.M @ a + pb.h
+        return QPSolution(a, tau, relaxed, ok, int(qp.results.info.iter))

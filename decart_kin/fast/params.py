@@ -1,0 +1,130 @@
+"""Every free choice of the FAST metric, as one frozen dataclass with documented defaults."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from ..errors import InvalidInput
+
+#: Posture references the controller can regularise toward.
+POSTURES = ("neutral", "start")
+
+
+@dataclass(frozen=True)
+class FastParams:
+    """Parameters of a FAST estimate (DECART.md §6). SI units; every field has a default.
+
+    Geometry:
+        length_factor: stretched leg length is multiplied by this to stay off the singularity [-].
+        tilt_deg: start/end tilt of the leg about the hip-pitch axis, backward then forward [deg].
+        decart_foot_frame: foot point of the DecARt / DecARt-S legs (``ankle``, as the peer models'
+            ankle-link frames; ``sole`` is the IK target 0.05 m lower).
+
+    Controller (one QP per control step over the joint accelerations a [rad/s²]):
+        foot_kp [1/s²], foot_kd [1/s]: PD gains of the foot position task.
+        foot_weight [-]: weight of the foot task in the QP cost.
+        posture_kp [1/s²], posture_kd [1/s]: PD gains of the posture regularisation.
+        posture_weight [-]: weight of the posture task (small: it only fills the null space).
+        posture: ``neutral`` (q = 0, Pinocchio's neutral) or ``start`` (the swing's start pose).
+        torque_limit_scale, velocity_limit_scale [-]: multiply the URDF/design limits (1 = as given;
+            ``math.inf`` removes them). Used for sensitivity studies and tests.
+        position_limits: also bound a so that the next step stays within the joint range.
+        qp_eps_abs: proxsuite absolute tolerance.
+
+    Simulation:
+        dt_s: control and integration step [s] (semi-implicit Euler, a = M⁻¹(τ − h)).
+        sim_substeps: integration substeps per control step (torque held; M, h recomputed).
+
+    Acceptance and search:
+        end_tolerance_frac: the foot must end within this fraction of L of its destination [-].
+        velocity_tolerance_mps: the foot velocity error must never exceed this [m/s].
+        t_min_s, t_max_s: search bounds on the swing duration [s].
+        t_guess_s: first duration tried; the bracket grows/shrinks geometrically from it [s].
+        resolution_s: search resolution [s] (FAST is a multiple of it).
+        early_stop: stop a trial as soon as it has failed (its velocity error exceeded the
+            tolerance); the pass/fail verdict is unchanged, the profile is truncated.
+        profile_dt_s: sampling of the foot-velocity profiles stored in the results [s].
+    """
+
+    length_factor: float = 0.98
+    tilt_deg: float = 30.0
+    decart_foot_frame: Literal["ankle", "sole"] = "ankle"
+    foot_kp: float = 900.0
+    foot_kd: float = 60.0
+    foot_weight: float = 1.0
+    posture_kp: float = 100.0
+    posture_kd: float = 20.0
+    posture_weight: float = 1e-4
+    posture: Literal["neutral", "start"] = "neutral"
+    torque_limit_scale: float = 1.0
+    velocity_limit_scale: float = 1.0
+    position_limits: bool = True
+    qp_eps_abs: float = 1e-9
+    dt_s: float = 0.001
+    sim_substeps: int = 1
+    end_tolerance_frac: float = 0.03
+    velocity_tolerance_mps: float = 0.1
+    t_min_s: float = 0.02
+    t_max_s: float = 2.0
+    t_guess_s: float = 0.25
+    resolution_s: float = 0.001
+    early_stop: bool = True
+    profile_dt_s: float = 0.005
+
+    def __post_init__(self) -> None:
+        problems: list[str] = []
+
+        def rng(name: str, lo: float, hi: float, lo_open: bool = False) -> None:
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(v):
+                problems.append(f"{name}={v!r}: not a number")
+                return
+            ok = (lo < v if lo_open else lo <= v) and v <= hi
+            if not ok:
+                problems.append(f"{name}={v!r}: valid range {'(' if lo_open else '['}{lo:g}, {hi:g}]")
+
+        rng("length_factor", 0.0, 1.0, lo_open=True)
+        rng("tilt_deg", 0.0, 80.0, lo_open=True)
+        for name in ("foot_kp", "foot_kd", "posture_kp", "posture_kd"):
+            rng(name, 0.0, 1e7)
+        rng("foot_weight", 0.0, 1e6, lo_open=True)
+        rng("posture_weight", 0.0, 1e6, lo_open=True)
+        rng("torque_limit_scale", 0.0, math.inf, lo_open=True)
+        rng("velocity_limit_scale", 0.0, math.inf, lo_open=True)
+        rng("qp_eps_abs", 1e-14, 1e-2)
+        rng("dt_s", 1e-5, 0.05)
+        rng("end_tolerance_frac", 0.0, 1.0, lo_open=True)
+        rng("velocity_tolerance_mps", 0.0, 100.0, lo_open=True)
+        rng("t_min_s", 0.0, 100.0, lo_open=True)
+        rng("t_max_s", 0.0, 100.0, lo_open=True)
+        rng("t_guess_s", 0.0, 100.0, lo_open=True)
+        rng("resolution_s", 1e-5, 1.0)
+        rng("profile_dt_s", 1e-5, 1.0)
+        sub = self.sim_substeps
+        if not isinstance(sub, int) or isinstance(sub, bool) or not 1 <= sub <= 100:
+            problems.append(f"sim_substeps={self.sim_substeps!r}: an integer in [1, 100]")
+        if self.posture not in POSTURES:
+            problems.append(f"posture={self.posture!r}: choices {', '.join(POSTURES)}")
+        if self.decart_foot_frame not in ("ankle", "sole"):
+            problems.append(f"decart_foot_frame={self.decart_foot_frame!r}: choices ankle, sole")
+        if not problems and self.t_min_s >= self.t_max_s:
+            problems.append(f"t_min_s={self.t_min_s!r} must be below t_max_s={self.t_max_s!r}")
+        if not problems and self.resolution_s < self.dt_s * (1 - 1e-9):
+            problems.append(f"resolution_s={self.resolution_s!r} must be at least dt_s={self.dt_s!r}")
+        if problems:
+            raise InvalidInput("invalid FastParams: " + "; ".join(problems))
+
+    def replace(self, **changes: Any) -> FastParams:
+        """A copy with some fields changed (validated)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters as JSON-safe values (an infinite scale becomes the string ``"inf"``)."""
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            out[f.name] = "inf" if isinstance(v, float) and math.isinf(v) else v
+        return out
