@@ -67,21 +67,24 @@ def parse_params(items: list[str]):
 
 
 class _Bar:
-    def __init__(self, stream=sys.stderr, width: int = 30):
-        self.stream, self.width = stream, width
+    def __init__(self, width: int = 30):
+        self.width = width
 
     def __call__(self, fraction: float, message: str) -> None:
         n = int(round(fraction * self.width))
-        self.stream.write(f"\r[{'#' * n}{'.' * (self.width - n)}] {fraction * 100:3.0f}% {message[:60]:<60}")
+        stream = sys.stderr
+        stream.write(f"\r[{'#' * n}{'.' * (self.width - n)}] {fraction * 100:3.0f}% {message[:60]:<60}")
         if fraction >= 1.0:
-            self.stream.write("\n")
-        self.stream.flush()
+            stream.write("\n")
+        stream.flush()
 
 
 def run(args: argparse.Namespace) -> int:
     from ..fast import fast_for_design, fast_for_urdf
 
     params = parse_params(args.param)
+    if args.plot and not args.plot.lower().endswith(".png"):
+        raise InvalidInput(f"plot file {args.plot!r} must end in .png")
     progress = None if args.json else _Bar()
     urdf_only = {"--foot-frame": args.foot_frame, "--hip-pitch-joint": args.hip_pitch_joint,
                  "--leg-joints": args.leg_joints, "--knee-joint": args.knee_joint}
