@@ -47,5 +47,5 @@ class ExportPanel:
         except (DecartError, lib.NotAvailable) as exc:
             self.message.content = f"Warning: {exc}"
             return
-        client.send_file_download(name, data)
+        client.send_file_download(name, data, save_immediately=True)
         self.message.content = f"Downloaded: {name} ({len(data)} bytes)"
