@@ -63,7 +63,8 @@ def test_ik_unreachable_exits_nonzero_with_range_on_stderr(capsys):
 
 
 def test_ik_published_form_reports_its_error(capsys):
-    rc, out, _ = _ik(capsys, "--x", "0.15", "--y", "0.15", "--height", "0.55", "--form", "published", "--json")
+    rc, out, _ = _ik(capsys, "--x", "0.15", "--y", "0.15", "--height", "0.55", "--pitch", "-0.6", "--form", "published",
+                     "--json")
     assert rc == 0
     assert json.loads(out)["fk_error_m"] > 0.01
 

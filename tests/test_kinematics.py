@@ -197,13 +197,21 @@ def test_published_roll_pitch_pair_misses_the_leg_direction(design, pin_fk):
 
 
 def test_published_form_misses_where_exact_does_not(design, pin_fk):
-    target = np.array([0.15, 0.15, -0.55])
-    q_pub = inverse_kinematics(design, target, form="published").q
-    q_ex = inverse_kinematics(design, target).q
+    # (6) as printed adds -leg_length > 0 to the ankle pitch: a toe-down foot keeps it in range
+    target, rpy = np.array([0.15, 0.15, -0.55]), np.array([0.0, -0.6, 0.0])
+    q_pub = inverse_kinematics(design, target, rpy, form="published").q
+    q_ex = inverse_kinematics(design, target, rpy).q
     p_pub, _ = pin_fk(q_pub)
     p_ex, R_ex = pin_fk(q_ex)
     assert np.linalg.norm(p_pub - target) > 0.01
-    assert np.linalg.norm(p_ex - target) < 1e-9 and _rot_err(R_ex, np.eye(3)) < 1e-9
+    assert np.linalg.norm(p_ex - target) < 1e-9 and _rot_err(R_ex, rotation_rpy(rpy)) < 1e-9
+
+
+def test_published_ankle_pitch_sign_leaves_the_joint_range(design):
+    """(6) subtracts leg_length (the sign of a backward knee): a flat foot with a bent knee needs too much."""
+    with pytest.raises(UnreachableTarget, match="needs ankle_pitch = "):
+        inverse_kinematics(design, [0.15, 0.15, -0.55], form="published")
+    assert inverse_kinematics(design, [0.15, 0.15, -0.55]).reachable
 
 
 # -- error paths -------------------------------------------------------------------------------

@@ -213,7 +213,7 @@ def test_compacted_knee_keeps_the_ankle_range_and_torque():
         ((K_LO - 0.1, 0.0, 0.0), InvalidInput, ["leg_length_angle", "valid range"]),
         ((0.1, 0.0, 0.0), InvalidInput, ["leg_length_angle", "0.1"]),
         ((-0.5, 1.0, 0.0), InvalidInput, ["ankle_roll", "1", "valid range"]),
-        ((-0.5, 0.0, -2.0), UnreachableTarget, ["ankle_pitch", "-2", "joint range", "rods serve"]),
+        ((-0.5, 0.0, -2.0), InvalidInput, ["ankle_pitch", "-2", "valid range"]),
         ((-0.5, 0.0, 2.0), InvalidInput, ["ankle_pitch", "2"]),
         ((-0.5, float("nan"), 0.0), InvalidInput, ["ankle_roll", "non-finite"]),
     ],
@@ -225,11 +225,21 @@ def test_out_of_range_poses_raise_naming_value_and_range(args, exc, words):
         assert w in str(info.value)
 
 
+def test_pitch_inside_the_joint_range_but_beyond_the_rods_is_unreachable():
+    # the default joint range is the rods' range; widen the joint to see the rods' own limit
+    wide = D.with_values({"ankle_pitch.lower": -2.4, "ankle_pitch.upper": 1.2})
+    with pytest.raises(UnreachableTarget) as info:
+        rods.solve_rods(wide, -0.5, 0.0, -2.0)
+    for w in ("ankle_pitch", "-2", "joint range", "rods serve"):
+        assert w in str(info.value)
+
+
 def test_batch_error_names_the_index():
+    wide = D.with_values({"ankle_pitch.lower": -2.4, "ankle_pitch.upper": 1.2})
     p = np.zeros(5)
     p[3] = 1.0
     with pytest.raises(UnreachableTarget, match=r"batch index \(3,\)"):
-        rods.solve_rods(D, -0.3, 0.0, p)
+        rods.solve_rods(wide, -0.3, 0.0, p)
 
 
 def test_forward_out_of_reach_raises():

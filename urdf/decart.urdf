@@ -47,8 +47,8 @@ lower = -0.6  # [rad]
 upper = 0.6  # [rad]
 
 [joints.ankle_pitch]
-lower = -2.4  # [rad]
-upper = 1.2  # [rad]
+lower = -1.6  # [rad]
+upper = 0.6  # [rad]
 
 [motors.hip_yaw_motor]
 effort = 88.0  # [N·m]
@@ -405,7 +405,7 @@ ankle_roll_limit = 0.6  # [rad]
     <child link="foot"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit effort="35.0" velocity="30.0" lower="-2.4" upper="1.2"/>
+    <limit effort="35.0" velocity="30.0" lower="-1.6" upper="0.6"/>
   </joint>
   <joint name="hip_pitch_axis_joint" type="fixed">
     <parent link="hip_roll_link"/>
