@@ -124,3 +124,22 @@ def test_mimic_mass_matrix_is_the_projected_full_one(design):
     for _ in range(3):
         np.testing.assert_allclose(pin.crba(m, d, q, pin.Convention.WORLD), ref, atol=1e-12)
     np.testing.assert_allclose(pin.nle(m, d, q, v), G.T @ pin.nle(full, full.createData(), G @ q, G @ v), atol=1e-10)
+
+
+def test_orientation_task_drift_and_dynamics(design):
+    """The optional orientation task: its drift is d/dt (J_ω v) and the QP still obeys M a + h = τ."""
+    leg = leg_for_design(design)
+    ctrl = TaskSpaceQP(leg, FastParams(foot_orientation_weight=1.0), pin.neutral(leg.model))
+    q = np.array([0.05, 0.1, 0.4, -0.5, 0.1, -0.3])
+    v = np.array([0.2, -0.3, 2.0, -1.5, 0.4, 0.8])
+    pb = ctrl.build(q, v, np.array([0.0, 0.0, -0.55]), np.zeros(3), np.array([50.0, 0.0, 10.0]))
+    eps = 1e-6
+    ctrl.kinematics(q + v * eps, v)
+    Jp = ctrl.J6[3:].copy()
+    ctrl.kinematics(q - v * eps, v)
+    Jm = ctrl.J6[3:].copy()
+    np.testing.assert_allclose(pb.drift_rot, (Jp - Jm) @ v / (2 * eps), atol=1e-5)
+    sol = ctrl.solve(pb)
+    assert sol.ok
+    np.testing.assert_allclose(pb.M @ sol.a + pb.h, sol.tau, atol=1e-9)
+    assert np.all(np.abs(sol.tau) <= ctrl.tau_max * (1 + 1e-6))

@@ -121,3 +121,14 @@ def test_swing_knots():
 def test_swing_bad_duration():
     with pytest.raises(InvalidInput, match="duration"):
         _swing(T=0.0)
+
+
+def test_start_and_end_poses_hold_the_foot_flat(design):
+    leg = leg_for_design(design)
+    g = swing_geometry(leg)
+    assert g.foot_flat
+    d = leg.model.createData()
+    for q in (g.q_start, g.q_end):
+        pin.framesForwardKinematics(leg.model, d, q)
+        np.testing.assert_allclose(d.oMf[leg.foot_frame_id].rotation, g.R_foot_ref, atol=1e-7)
+        assert np.all(q >= leg.model.lowerPositionLimit) and np.all(q <= leg.model.upperPositionLimit)

@@ -2,11 +2,14 @@
 
 Decision variable: the joint accelerations ``a`` (nv,) [rad/s²]. Cost (TSID-style weighted tasks):
 
-    w_f |J a + J̇v - a_foot*|² + w_p |a - a_post*|²
+    w_f |J a + J̇v - a_foot*|² + w_o |J_ω a + J̇_ω v - α_foot*|² + w_p |a - a_post*|²
 
 * foot position task: ``J`` the (3, nv) linear Jacobian of the foot point (LOCAL_WORLD_ALIGNED),
   ``J̇v`` the *classical* acceleration of the foot point at zero joint acceleration (the spatial
   acceleration's linear part misses ω × v), ``a_foot* = a_ref + Kp (p_ref - p) + Kd (v_ref - J v)``;
+* foot orientation task (``foot_orientation_weight``; 0 disables it): the foot keeps its start
+  orientation, ``α_foot* = Kp_o log3(R_ref Rᵀ) - Kd_o ω`` (world axes); without it nothing but the weak
+  posture term governs the ankle joints, which the QP then whips around to use their reaction torques;
 * posture regularisation ``a_post* = Kp_q (q_post - q) - Kd_q v`` toward the neutral (or start) pose.
 
 Constraints:
@@ -17,7 +20,9 @@ Constraints:
   independent joints and τ is the generalized force of each, e.g. the leg-length motor's torque);
 * velocity limits as acceleration bounds: ``(-v_max - v)/dt <= a <= (v_max - v)/dt`` (so that
   ``v + a dt`` is within the limits, matching the semi-implicit Euler step);
-* optionally joint position limits: ``(q_min - q - v dt)/dt² <= a <= (q_max - q - v dt)/dt²``.
+* joint position limits (``position_limits``): the next position stays in range,
+  ``(q_min - q - v dt)/dt² <= a <= (q_max - q - v dt)/dt²``; with a finite ``position_brake_radps2`` the
+  next velocity must also allow stopping before the range end (``|v_next| <= sqrt(2 a_brake gap)``).
 
 When the bounds and the torque limits cannot hold together (braking would need more torque than the
 motor has), the step is solved again with the torque limits only, and the step is counted as
@@ -29,6 +34,7 @@ solves it with a proxsuite dense QP object that is created once and warm-started
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,6 +55,7 @@ class QPProblem:
         M (nv, nv) [kg·m²], h (nv,) [N·m]: mass matrix and nonlinear effects at (q, v).
         J (3, nv) [m]: foot linear Jacobian; drift (3,) [m/s²]: classical foot acceleration at a = 0.
         p_foot (3,) [m], v_foot (3,) [m/s]: foot position and velocity; a_foot_des (3,) [m/s²].
+        J_rot (3, nv), drift_rot (3,) [rad/s²], alpha_foot_des (3,) [rad/s²]: the orientation task.
         q (nq,), v (nv,): the state the problem was built at.
     """
 
@@ -68,6 +75,9 @@ class QPProblem:
     a_foot_des: np.ndarray
     q: np.ndarray
     v: np.ndarray
+    J_rot: np.ndarray | None = None
+    drift_rot: np.ndarray | None = None
+    alpha_foot_des: np.ndarray | None = None
 
 
 @dataclass
@@ -96,7 +106,8 @@ def _limits(values: np.ndarray, scale: float) -> np.ndarray:
 class TaskSpaceQP:
     """The per-step QP controller of a leg (preallocated; not thread-safe: one per trial runner)."""
 
-    def __init__(self, leg: LegSpec, params: FastParams, q_posture: np.ndarray):
+    def __init__(self, leg: LegSpec, params: FastParams, q_posture: np.ndarray,
+                 R_foot_ref: np.ndarray | None = None):
         import pinocchio as pin
         from proxsuite import proxqp
 
@@ -113,6 +124,12 @@ class TaskSpaceQP:
         self.q_min = np.where(np.isfinite(m.lowerPositionLimit), m.lowerPositionLimit, -BIG)
         self.q_max = np.where(np.isfinite(m.upperPositionLimit), m.upperPositionLimit, BIG)
         self.q_posture = np.array(q_posture, dtype=float)
+        if R_foot_ref is None:
+            pin.framesForwardKinematics(m, self.data, self.q_posture)
+            R_foot_ref = self.data.oMf[self.fid].rotation
+        self.R_ref = np.array(R_foot_ref, dtype=float)
+        self.w_rot = params.foot_orientation_weight
+        self.brake = math.isfinite(params.position_brake_radps2)
         self.vector_space = m.nq == m.nv
         self.zero_v = np.zeros(nv)
         self.eye = np.eye(nv)
@@ -124,6 +141,11 @@ class TaskSpaceQP:
         self._init = False
         self._init_t = False
         self.big_box = np.full(nv, BIG)
+        from scipy.linalg import lapack
+
+        self._posv = lapack.dposv
+        self.shortcut = params.qp_shortcut
+        self.eps = 0.0
 
     def _new_qp(self, proxqp, nv: int, box: bool):
         qp = proxqp.dense.QP(nv, 0, nv, box)
@@ -136,15 +158,23 @@ class TaskSpaceQP:
         return qp
 
     def kinematics(self, q: np.ndarray, v: np.ndarray):
-        """(p_foot (3,), v_foot (3,), J (3, nv), drift (3,)) at (q, v); drift = classical foot acceleration at a = 0."""
+        """(p_foot (3,), v_foot (3,), J (3, nv), drift (3,)) at (q, v); drift = classical foot acceleration at a = 0.
+
+        Also leaves the (6, nv) Jacobian in ``self.J6``, the angular drift in ``self.drift_rot`` and the
+        foot rotation in ``self.R_foot`` (world frame, LOCAL_WORLD_ALIGNED axes).
+        """
         pin, m, d = self.pin, self.model, self.data
         pin.forwardKinematics(m, d, q, v, self.zero_v)
         pin.computeJointJacobians(m, d)
         pin.updateFramePlacement(m, d, self.fid)
-        J = pin.getFrameJacobian(m, d, self.fid, self._lwa)[:3]
-        drift = pin.getFrameClassicalAcceleration(m, d, self.fid, self._lwa).linear
+        J6 = pin.getFrameJacobian(m, d, self.fid, self._lwa)
+        acc = pin.getFrameClassicalAcceleration(m, d, self.fid, self._lwa)
+        self.J6 = J6
+        self.drift_rot = acc.angular
+        self.R_foot = d.oMf[self.fid].rotation
+        J = J6[:3]
         p = d.oMf[self.fid].translation.copy()
-        return p, J @ v, J, drift
+        return p, J @ v, J, acc.linear
 
     def build(self, q: np.ndarray, v: np.ndarray, p_ref: np.ndarray, v_ref: np.ndarray,
               a_ref: np.ndarray) -> QPProblem:
@@ -159,20 +189,46 @@ class TaskSpaceQP:
         wf, wp = P.foot_weight, P.posture_weight
         H = wf * (J.T @ J) + wp * self.eye
         g = -wf * (J.T @ (a_des - drift)) - wp * a_post
+        Jr = dr = al = None
+        if self.w_rot > 0:
+            Jr = self.J6[3:]
+            dr = self.drift_rot
+            al = P.foot_kp * pin.log3(self.R_ref @ self.R_foot.T) - P.foot_kd * (Jr @ v)
+            H += self.w_rot * (Jr.T @ Jr)
+            g -= self.w_rot * (Jr.T @ (al - dr))
         dt = P.dt_s
         lb = (-self.v_max - v) / dt
         ub = (self.v_max - v) / dt
         if P.position_limits and self.vector_space:
+            # brake before a range end: v_next within ±sqrt(2 a_brake gap), and never cross it in one step
             lb = np.maximum(lb, (self.q_min - q - v * dt) / (dt * dt))
             ub = np.minimum(ub, (self.q_max - q - v * dt) / (dt * dt))
-        return QPProblem(H, g, M, -self.tau_max - h, self.tau_max - h, lb, ub, M, h, J, drift, p, vf, a_des, q, v)
+            if self.brake:
+                two_a = 2.0 * P.position_brake_radps2
+                lb = np.maximum(lb, (-np.sqrt(two_a * np.maximum(q - self.q_min, 0.0)) - v) / dt)
+                ub = np.minimum(ub, (np.sqrt(two_a * np.maximum(self.q_max - q, 0.0)) - v) / dt)
+        return QPProblem(H, g, M, -self.tau_max - h, self.tau_max - h, lb, ub, M, h, J, drift, p, vf, a_des, q, v,
+                         Jr, dr, al)
 
     def solve(self, pb: QPProblem) -> QPSolution:
-        """Solve ``pb`` (warm start from the previous step); falls back to torque limits only if infeasible."""
+        """Solve ``pb``; falls back to the torque limits only if the bounds make it infeasible.
+
+        With ``qp_shortcut`` the unconstrained minimiser (H is positive definite) is computed first by a
+        Cholesky solve; when it satisfies every constraint it *is* the QP's solution and proxsuite is
+        skipped. Otherwise proxsuite solves the QP, warm-started from its previous solution.
+        """
         relaxed = False
         ok = False
         qp = self._qp
-        if np.all(pb.lb <= pb.ub):
+        if self.shortcut:
+            x, info = self._posv(pb.H, -pb.g)[1:]
+            if info == 0:
+                tau = pb.M @ x + pb.h
+                lo, hi = -self.tau_max - self.eps, self.tau_max + self.eps
+                if ((tau >= lo).all() and (tau <= hi).all() and (x >= pb.lb - self.eps).all()
+                        and (x <= pb.ub + self.eps).all()):
+                    return QPSolution(x, tau, False, True, 0)
+        if (pb.lb <= pb.ub).all():
             if self._init:
                 qp.update(pb.H, pb.g, None, None, pb.C, pb.l, pb.u, pb.lb, pb.ub, update_preconditioner=False)
             else:

@@ -36,8 +36,11 @@ class SwingGeometry:
         p_start, p_end: foot start and destination (3,) [m].
         up: unit vector (3,) of the apex direction (-e_down).
         axis_point, axis: hip-pitch axis point and unit direction (3,).
-        q_start, q_end: joint configurations (nq,) with the foot at p_start / p_end.
+        q_start, q_end: joint configurations (nq,) with the foot at p_start / p_end; when the leg can
+            (an ankle), the foot is also turned back to its neutral orientation (flat).
         knee_stretched_rad: knee value of the stretched leg.
+        R_foot_ref: (3, 3) the foot orientation at the neutral pose (the orientation task's reference).
+        foot_flat: the start/end poses hold the foot at R_foot_ref (False: the leg has no ankle for it).
     """
 
     stretched_length_m: float
@@ -52,6 +55,8 @@ class SwingGeometry:
     q_start: np.ndarray
     q_end: np.ndarray
     knee_stretched_rad: float
+    R_foot_ref: np.ndarray | None = None
+    foot_flat: bool = False
 
 
 def _foot(leg: LegSpec, data, q: np.ndarray) -> np.ndarray:
@@ -144,6 +149,29 @@ def swing_geometry(leg: LegSpec, params: FastParams | None = None) -> SwingGeome
     p_start = c + rho * (math.cos(th) * e_down - math.sin(th) * e_fwd)
     p_end = c + rho * (math.cos(th) * e_down + math.sin(th) * e_fwd)
 
+    pin.framesForwardKinematics(m, data, q0)
+    R_flat = np.array(data.oMf[leg.foot_frame_id].rotation)
+
+    def flatten(q: np.ndarray, target: np.ndarray) -> np.ndarray | None:
+        """Turn the foot back to R_flat keeping the foot point on target (6D Gauss-Newton), or None."""
+        q = q.copy()
+        fid = leg.foot_frame_id
+        for _ in range(30):
+            pin.framesForwardKinematics(m, data, q)
+            M = data.oMf[fid]
+            err = np.concatenate([target - M.translation, pin.log3(R_flat @ M.rotation.T)])
+            if np.linalg.norm(err) < 1e-12:
+                break
+            J = pin.computeFrameJacobian(m, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+            q = pin.integrate(m, q, np.linalg.lstsq(J, err, rcond=None)[0])
+        pin.framesForwardKinematics(m, data, q)
+        M = data.oMf[fid]
+        if np.linalg.norm(target - M.translation) > 1e-9 or np.linalg.norm(pin.log3(R_flat @ M.rotation.T)) > 1e-7:
+            return None
+        if np.any(q < m.lowerPositionLimit - 1e-9) or np.any(q > m.upperPositionLimit + 1e-9):
+            return None
+        return q
+
     def pose(target: np.ndarray) -> np.ndarray:
         q = q0.copy()
         q[kq] = k_bent
@@ -180,6 +208,10 @@ def swing_geometry(leg: LegSpec, params: FastParams | None = None) -> SwingGeome
 
     q_start = pose(p_start)
     q_end = pose(p_end)
+    fs, fe = flatten(q_start, p_start), flatten(q_end, p_end)
+    flat = fs is not None and fe is not None
+    if flat:
+        q_start, q_end = fs, fe
     for arr in (p_start, p_end, q_start, q_end):
         arr.setflags(write=False)
     return SwingGeometry(
@@ -195,4 +227,6 @@ def swing_geometry(leg: LegSpec, params: FastParams | None = None) -> SwingGeome
         q_start=q_start,
         q_end=q_end,
         knee_stretched_rad=float(k_str),
+        R_foot_ref=R_flat,
+        foot_flat=flat,
     )

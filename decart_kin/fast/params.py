@@ -25,14 +25,22 @@ class FastParams:
 
     Controller (one QP per control step over the joint accelerations a [rad/s²]):
         foot_kp [1/s²], foot_kd [1/s]: PD gains of the foot position task.
-        foot_weight [-]: weight of the foot task in the QP cost.
+        foot_weight [-]: weight of the foot position task in the QP cost.
+        foot_orientation_weight [-]: weight of an optional foot orientation task (hold the foot flat,
+            its neutral orientation; same PD gains). Default 0: the position-only task of the metric
+            (a flat-foot task fails on G1, whose ankle range cannot keep the foot flat at lift-off).
         posture_kp [1/s²], posture_kd [1/s]: PD gains of the posture regularisation.
         posture_weight [-]: weight of the posture task (small: it only fills the null space).
         posture: ``neutral`` (q = 0, Pinocchio's neutral) or ``start`` (the swing's start pose).
         torque_limit_scale, velocity_limit_scale [-]: multiply the URDF/design limits (1 = as given;
             ``math.inf`` removes them). Used for sensitivity studies and tests.
-        position_limits: also bound a so that the next step stays within the joint range.
+        position_limits: also bound a so that the joints brake before their range ends and the next
+            step stays within range.
+        position_brake_radps2: with a finite value, the joints also brake toward a range end with this
+            deceleration [rad/s²]; ``inf`` (default) keeps only the one-step bound.
         qp_eps_abs: proxsuite absolute tolerance.
+        qp_shortcut: when the unconstrained minimiser of the QP satisfies every constraint, take it
+            (it is then the QP's unique solution) and skip proxsuite; a speed-up only.
 
     Simulation:
         dt_s: control and integration step [s] (semi-implicit Euler, a = M⁻¹(τ − h)).
@@ -55,6 +63,7 @@ class FastParams:
     foot_kp: float = 900.0
     foot_kd: float = 60.0
     foot_weight: float = 1.0
+    foot_orientation_weight: float = 0.0
     posture_kp: float = 100.0
     posture_kd: float = 20.0
     posture_weight: float = 1e-4
@@ -62,7 +71,9 @@ class FastParams:
     torque_limit_scale: float = 1.0
     velocity_limit_scale: float = 1.0
     position_limits: bool = True
+    position_brake_radps2: float = math.inf
     qp_eps_abs: float = 1e-9
+    qp_shortcut: bool = True
     dt_s: float = 0.001
     sim_substeps: int = 1
     end_tolerance_frac: float = 0.03
@@ -92,9 +103,11 @@ class FastParams:
             rng(name, 0.0, 1e7)
         rng("foot_weight", 0.0, 1e6, lo_open=True)
         rng("posture_weight", 0.0, 1e6, lo_open=True)
+        rng("foot_orientation_weight", 0.0, 1e6)
         rng("torque_limit_scale", 0.0, math.inf, lo_open=True)
         rng("velocity_limit_scale", 0.0, math.inf, lo_open=True)
         rng("qp_eps_abs", 1e-14, 1e-2)
+        rng("position_brake_radps2", 0.0, math.inf, lo_open=True)
         rng("dt_s", 1e-5, 0.05)
         rng("end_tolerance_frac", 0.0, 1.0, lo_open=True)
         rng("velocity_tolerance_mps", 0.0, 100.0, lo_open=True)

@@ -12,6 +12,7 @@ Acceptance (DECART.md §6): the trial passes when the foot ends (at t = T) withi
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -57,6 +58,7 @@ class TrialResult:
         qp_failures: steps where proxsuite did not report success.
         position_limit_excess_rad: largest excursion of any joint beyond its range.
         saturations: limits reached (torque within 1e-4 relative of its limit, velocity likewise).
+        peak_torque_nm, peak_speed_radps: largest |τ| and |v| of each joint (joint name -> value).
         t_s, v_ref_mps, v_mps: foot speed profile |v_ref| and |v_foot| sampled every profile_dt_s.
     """
 
@@ -74,6 +76,8 @@ class TrialResult:
     qp_failures: int
     position_limit_excess_rad: float
     saturations: tuple[Saturation, ...] = ()
+    peak_torque_nm: dict[str, float] = field(default_factory=dict)
+    peak_speed_radps: dict[str, float] = field(default_factory=dict)
     t_s: tuple[float, ...] = field(default=(), repr=False)
     v_ref_mps: tuple[float, ...] = field(default=(), repr=False)
     v_mps: tuple[float, ...] = field(default=(), repr=False)
@@ -94,6 +98,8 @@ class TrialResult:
             "qp_failures": self.qp_failures,
             "position_limit_excess_rad": self.position_limit_excess_rad,
             "saturations": [s.to_dict() for s in self.saturations],
+            "peak_torque_nm": dict(self.peak_torque_nm),
+            "peak_speed_radps": dict(self.peak_speed_radps),
         }
         if profiles:
             d.update(t_s=list(self.t_s), v_ref_mps=list(self.v_ref_mps), v_mps=list(self.v_mps))
@@ -119,7 +125,9 @@ class TrialRunner:
         self.geometry = geometry
         self.params = params
         q_post = pin.neutral(leg.model) if params.posture == "neutral" else geometry.q_start
-        self.ctrl = TaskSpaceQP(leg, params, q_post)
+        if not geometry.foot_flat and params.foot_orientation_weight > 0:
+            params = dataclasses.replace(params, foot_orientation_weight=0.0)  # no ankle to hold the foot
+        self.ctrl = TaskSpaceQP(leg, params, q_post, R_foot_ref=geometry.R_foot_ref)
         self.names = leg.joint_names
 
     def run(self, duration_s: float, cancel: Callable[[], bool] | object | None = None) -> TrialResult:
@@ -147,6 +155,8 @@ class TrialRunner:
         vel_steps = np.zeros(m.nv, dtype=int)
         worst_v = 0.0
         worst_p = 0.0
+        peak_tau = np.zeros(m.nv)
+        peak_v = np.zeros(m.nv)
         failed_k = -1
         relaxed = qp_fail = 0
         excess = 0.0
@@ -154,7 +164,11 @@ class TrialRunner:
         h_dt = dt / sub
         vec = m.nq == m.nv
         qmin, qmax = ctrl.q_min, ctrl.q_max
-        solve = np.linalg.solve
+        from scipy.linalg import lapack
+
+        posv = lapack.dposv
+        neg_tau_max = -tau_max
+        minimum, maximum = np.minimum, np.maximum
         k_done = n
         for k in range(n):
             if k & 63 == 0:
@@ -177,33 +191,37 @@ class TrialRunner:
             sol = ctrl.solve(pb)
             relaxed += sol.relaxed
             qp_fail += not sol.ok
-            tau = np.clip(sol.tau, -tau_max, tau_max)
-            sat = np.abs(tau) >= tau_sat
+            tau = minimum(maximum(sol.tau, neg_tau_max), tau_max)
+            abs_tau = np.abs(tau)
+            maximum(peak_tau, abs_tau, out=peak_tau)
+            sat = abs_tau >= tau_sat
             if sat.any():
                 idx = np.nonzero(sat)[0]
                 tau_first[idx] = np.where(tau_first[idx] < 0, k, tau_first[idx])
                 tau_last[idx] = k
                 tau_steps[idx] += 1
             if sub == 1:
-                a = solve(pb.M, tau - pb.h)
+                a = posv(pb.M, tau - pb.h)[1]  # M is symmetric positive definite
                 v = v + a * dt
                 q = q + v * dt if vec else pin.integrate(m, q, v * dt)
             else:
                 for _ in range(sub):
                     Mk = pin.crba(m, ctrl.data, q, pin.Convention.WORLD)
                     hk = pin.nle(m, ctrl.data, q, v)
-                    v = v + solve(Mk, tau - hk) * h_dt
+                    v = v + posv(Mk, tau - hk)[1] * h_dt
                     q = q + v * h_dt if vec else pin.integrate(m, q, v * h_dt)
-            vs = np.abs(v) >= v_sat
+            abs_v = np.abs(v)
+            maximum(peak_v, abs_v, out=peak_v)
+            vs = abs_v >= v_sat
             if vs.any():
                 idx = np.nonzero(vs)[0]
                 vel_first[idx] = np.where(vel_first[idx] < 0, k, vel_first[idx])
                 vel_last[idx] = k
                 vel_steps[idx] += 1
             if vec:
-                ex = max(float(np.max(qmin - q)), float(np.max(q - qmax)))
+                ex = max((qmin - q).max(), (q - qmax).max())
                 if ex > excess:
-                    excess = ex
+                    excess = float(ex)
         end_err = None
         if k_done == n:
             p, vf, _, _ = ctrl.kinematics(q, v)
@@ -250,6 +268,8 @@ class TrialRunner:
             qp_failures=int(qp_fail),
             position_limit_excess_rad=float(max(excess, 0.0)),
             saturations=tuple(sats),
+            peak_torque_nm={nm: round(float(x), 6) for nm, x in zip(self.names, peak_tau, strict=True)},
+            peak_speed_radps={nm: round(float(x), 6) for nm, x in zip(self.names, peak_v, strict=True)},
             t_s=tuple(np.round(ks * dt, 6).tolist()),
             v_ref_mps=tuple(np.round(vr_norm[ks], 5).tolist()),
             v_mps=tuple(np.round(v_meas[ks], 5).tolist()),
