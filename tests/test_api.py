@@ -60,7 +60,7 @@ def test_ik_reaches_the_target_and_fk_confirms(client):
 
 
 def test_ik_published_form_is_available(client):
-    r = ik(client, x=0.0, y=0.0, height=0.6, form="published")
+    r = ik(client, x=0.0, y=0.0, height=0.74, form="published")
     assert r.status_code == 200 and r.json()["form"] == "published"
 
 

@@ -33,6 +33,7 @@ class LegView:
         self.actuated = tuple(self.viser_urdf.get_actuated_joint_names())
         self.viser_urdf.update_cfg(np.zeros(len(self.actuated)))  # places every frame once (the origins)
         self._moving = []
+        self._last: dict[str, float] = {}
         frames = getattr(self.viser_urdf, "_joint_frames", None)
         joints = getattr(self.viser_urdf, "_joint_map_values", None)
         if frames is not None and joints is not None and len(frames) == len(joints):
@@ -65,13 +66,16 @@ class LegView:
         if not self._moving:
             self.viser_urdf.update_cfg(np.array([values[n] for n in self.actuated]))
             return
+        last = self._last
         for name, R0, axis, mimic, handle in self._moving:
             if mimic is None:
                 a = values[name]
             else:
                 leader, k, off = mimic
                 a = k * values[leader] + off
-            handle.wxyz = (R0 @ vtf.SO3.exp(axis * a)).wxyz
+            if last.get(name) != a:  # an unchanged joint sends nothing
+                last[name] = a
+                handle.wxyz = (R0 @ vtf.SO3.exp(axis * a)).wxyz
 
     def remove(self) -> None:
         self.viser_urdf.remove()

@@ -88,6 +88,9 @@ class PosePanel:
 
     # drawing (called under the session lock) --------------------------------
     def on_pose(self, u: PoseUpdate) -> None:
+        self.s.defer("pose", lambda: self._show(u))
+
+    def _show(self, u: PoseUpdate) -> None:
         self._sync = True
         try:
             if u.source not in ("sliders",):

@@ -45,6 +45,8 @@ class RodsOverlay:
         self.show = None
         self.table = None
         self.state: dict | None = None
+        self._sets: list[str] | None = None
+        self._active: tuple[bool, ...] | None = None
         if gui:
             g = s.gui
             if not self.available:
@@ -71,36 +73,49 @@ class RodsOverlay:
 
     def on_design(self, _design) -> None:
         self.segments = None  # its parent node went with the old leg
+        self._sets = None
 
     def on_pose(self, u: PoseUpdate) -> None:
+        """Draw the rods at once (end points, colours when the activity changes); the table follows later."""
         if not self.available:
             return
         try:
-            state = lib.solve_rods(self.s.design, u.q[3], u.q[4], u.q[5]).to_dict()
+            solved = lib.solve_rods(self.s.design, u.q[3], u.q[4], u.q[5])
         except DecartError as exc:
             if self.summary is not None:
                 self.summary.content = f"Rod solver: {exc}"
             return
-        self.state = state
-        rods = state["rods"]
-        pts, cols = rod_points(rods), rod_colors(rods)
+        if self._sets is None:  # which set each rod belongs to: fixed by the linkage, read once
+            self._sets = [r["set"] for r in solved.to_dict()["rods"]]
+        pts = np.asarray(solved.endpoints, dtype=np.float32).reshape(-1, 2, 3)
+        active = tuple(bool(x) for x in np.asarray(solved.active).reshape(-1))
         if self.segments is None or self.segments.points.shape != pts.shape:
             if self.segments is not None:
                 self.segments.remove()
             self.segments = self.s.scene.add_line_segments(
                 self.s.leg.node("hip_link") + "/rods",
                 pts,
-                cols,
+                self._colors(active),
                 thickness=0.008,
                 visible=True if self.show is None else bool(self.show.value),
             )
         else:
             self.segments.points = pts
-            self.segments.colors = cols
+            if active != self._active:
+                self.segments.colors = self._colors(active)
+        self._active = active
+        self.s.defer("rods", lambda: self._show(solved))
+
+    def _colors(self, active: tuple[bool, ...]) -> np.ndarray:
+        return rod_colors([{"active": a, "set": s} for a, s in zip(active, self._sets, strict=True)])
+
+    def _show(self, solved) -> None:
+        """The active set and the table of every rod (text thread)."""
+        state = lib.jsonable(solved.to_dict())
+        self.state = state
         if self.summary is not None:
-            self.summary.content = (
-                f"**Active set: {active_set(rods)}** (residual {float(state.get('residual', 0)):.1e})"
-            )
+            residual = float(state.get("residual") or 0.0)
+            self.summary.content = f"**Active set: {active_set(state['rods'])}** (residual {residual:.1e} m)"
         if self.table is not None:
             self.table.content = rods_table(state)
 

@@ -8,8 +8,9 @@ viser runs GUI callbacks on a thread pool, so every change goes through
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import viser
@@ -18,7 +19,7 @@ import viser.transforms as vtf
 from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.design import Design
 from decart_kin.errors import UnreachableTarget
-from decart_kin.kinematics import forward_kinematics, ik_single, rotation_rpy, rpy_from_rotation
+from decart_kin.kinematics import forward_kinematics, ik_single, rpy_from_rotation
 
 from ..state import ExplorerState
 from .leg import LegView
@@ -28,6 +29,7 @@ from .urdf_scene import decart_urdf
 FRONT_BLUE = (30, 100, 230)
 REAR_RED = (220, 40, 40)
 INACTIVE_GREY = (150, 150, 150)
+TEXT_HZ = 20.0  #: rate of the deferred text and read-out updates [Hz]
 
 
 @dataclass(frozen=True)
@@ -79,6 +81,9 @@ class Session:
         self.design: Design = state.design
         self.closed = False
         self._pose_listeners: list[Callable[[PoseUpdate], None]] = []
+        self._pending: dict[str, Callable[[], None]] = {}
+        self._pending_lock = threading.Lock()
+        self._flusher: threading.Thread | None = None
         self._design_listeners: list[Callable[[Design], None]] = []
 
         self.scene.add_grid(
@@ -118,6 +123,35 @@ class Session:
 
     def on_design(self, fn: Callable[[Design], None]) -> None:
         self._design_listeners.append(fn)
+
+    def defer(self, key: str, fn: Callable[[], None]) -> None:
+        """Run ``fn`` soon (within ~1/TEXT_HZ s) on the text thread; a newer ``fn`` with the same key replaces it.
+
+        The pose path draws geometry at once and leaves text and slider read-outs to this
+        thread, so a slider drag is not slowed by panels nobody reads at 100 Hz.
+        """
+        with self._pending_lock:
+            self._pending[key] = fn
+            if self._flusher is None:
+                self._flusher = threading.Thread(target=self._flush_loop, name="decart-text", daemon=True)
+                self._flusher.start()
+
+    def _flush_loop(self) -> None:
+        while not self.closed:
+            time.sleep(1.0 / TEXT_HZ)
+            self.flush()
+
+    def flush(self) -> None:
+        """Run the deferred text updates now."""
+        with self._pending_lock:
+            pending, self._pending = self._pending, {}
+        if not pending:
+            return
+        with self.lock:
+            if self.closed:
+                return
+            for fn in pending.values():
+                fn()
 
     def notify(self, title: str, body: str, color: str = "red") -> None:
         add = getattr(self.target, "add_notification", None)
@@ -238,10 +272,3 @@ class Session:
             if close is not None:
                 close()
 
-
-def rotation_of(t: Target) -> np.ndarray:
-    """(3, 3) foot rotation of a target (library convention)."""
-    return rotation_rpy([t.roll, t.pitch, t.yaw])
-
-
-__all__ = ["Session", "Target", "PoseUpdate", "default_target", "replace"]

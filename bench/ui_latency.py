@@ -1,0 +1,87 @@
+"""Server-side latency of the explorer: a pose slider's callback to the queued scene update.
+
+Builds one explorer session exactly as a browser tab gets it (every panel: pose,
+rods, teach, design, FAST, export) on a viser server on a free loopback port, then
+moves the "height" and "x" sliders 1000 times. Each sample times the slider
+assignment, which runs the callback synchronously: closed-form IK, the rod solver,
+the leg's joint frames, the gizmo, the rods and teach overlays and the GUI text,
+up to viser queueing the messages. No browser is needed (messages are queued the
+same way with or without one). Last line: one JSON object.
+
+    python bench/ui_latency.py [--n 1000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import platform
+import socket
+import time
+
+import numpy as np
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=1000, help="slider updates timed (default 1000)")
+    args = ap.parse_args()
+
+    import viser
+
+    from app import lib
+    from app.scene.panels import PosePanel
+    from app.scene.session import Session
+    from app.state import ExplorerState
+
+    with contextlib.redirect_stdout(io.StringIO()):
+        server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+    try:
+        session = Session(server, ExplorerState())
+        pose = next(p for p in session.panels if isinstance(p, PosePanel))
+        height, x = pose.target_sliders["height"], pose.target_sliders["x"]
+        rng = np.random.default_rng(0)
+        heights = rng.uniform(0.35, 0.74, args.n + 50)
+        xs = rng.uniform(-0.1, 0.1, args.n + 50)
+        samples = []
+        unreachable = 0
+        for i in range(args.n + 50):  # the first 50 warm caches up and are not counted
+            slider, value = (height, round(heights[i], 4)) if i % 2 == 0 else (x, round(xs[i], 4))
+            t0 = time.perf_counter()
+            slider.value = value  # runs the on_update callback synchronously, as a browser event does
+            dt = time.perf_counter() - t0
+            if i >= 50:
+                samples.append(dt)
+                unreachable += not session.last.reachable
+        ms = np.array(samples) * 1e3
+        session.close()
+    finally:
+        server.stop()
+    out = {
+        "benchmark": "ui_latency",
+        "what": "pose slider callback -> scene update queued (IK + rods + leg + overlays + GUI), server side",
+        "n": len(samples),
+        "p50_ms": round(float(np.percentile(ms, 50)), 3),
+        "p95_ms": round(float(np.percentile(ms, 95)), 3),
+        "max_ms": round(float(ms.max()), 3),
+        "unreachable_samples": int(unreachable),
+        "rods": lib.available("rods"),
+        "python": platform.python_version(),
+        "viser": viser.__version__,
+    }
+    print(f"pose slider -> scene update: p50 {out['p50_ms']:.2f} ms, p95 {out['p95_ms']:.2f} ms over {out['n']} updates"
+          f" (rods {'on' if out['rods'] else 'not available'})")
+    print(json.dumps(out))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
