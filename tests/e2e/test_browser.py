@@ -243,3 +243,20 @@ def test_urdf_download_loads_in_pinocchio(page, server, tmp_path):
     dl.value.save_as(path)
     model = pin.buildModelFromUrdf(str(path), mimic=True)
     assert model.nq == 6 and model.existFrame("sole")
+
+
+def test_design_slider_reruns_fast_live(page, server):
+    if not server["libraries"]["fast"]:
+        pytest.skip("decart_kin.fast is not in this build yet")
+    before = _session(server, page)["design_digest"]
+    page.get_by_role("tab", name="Design").click()
+    box = number_box(page, "thigh_mass [kg]")
+    t0 = time.perf_counter()
+    box.fill("0.9")
+    box.press("Enter")
+    s = _wait_session(server, page, lambda s: s["design_digest"] != before and s["fast"].get("DecARt"),
+                      "a live FAST result for the new design", timeout_s=60)
+    print(f"design change -> FAST result on the server: {time.perf_counter() - t0:.2f} s")
+    assert s["fast"]["DecARt"]["design_digest"] == s["design_digest"]
+    page.get_by_role("tab", name="FAST").click()
+    _visible_text(page, "FAST done").wait_for(timeout=30_000)
