@@ -125,13 +125,17 @@ def _check_params(params: FastParams | None) -> FastParams:
 
 
 def fast_for_leg(leg: LegSpec, params: FastParams | None = None, progress: Progress | None = None,
-                 cancel=None) -> FastResult:
-    """FAST of any :class:`LegSpec` (see the module docstring for the search)."""
+                 cancel=None, runner_factory=TrialRunner) -> FastResult:
+    """FAST of any :class:`LegSpec` (see the module docstring for the search).
+
+    ``runner_factory(leg, geometry, params)`` builds the trial runner (an object with
+    ``run(duration_s, cancel) -> TrialResult``); the benchmark passes its reference loop here.
+    """
     t0 = time.perf_counter()
     P = params = _check_params(params)
     _check_cancel(cancel)
     geom = geometry_for(leg, P)
-    runner = TrialRunner(leg, geom, P)
+    runner = runner_factory(leg, geom, P)
     r = P.resolution_s
     n_min = max(1, math.ceil(P.t_min_s / r - 1e-9))
     n_max = max(n_min, math.floor(P.t_max_s / r + 1e-9))

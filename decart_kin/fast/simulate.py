@@ -134,75 +134,56 @@ class TrialRunner:
         """Simulate one swing of ``duration_s`` [s] and judge it."""
         P, G, ctrl, pin = self.params, self.geometry, self.ctrl, self.pin
         m = self.leg.model
+        nv = m.nv
         dt = P.dt_s
         n = max(1, int(round(duration_s / dt)))
         T = n * dt
         swing = CubicSwing(G.p_start, G.p_end, G.up, G.apex_m, T)
         pr, vr, ar = swing.evaluate(np.arange(n + 1) * dt)
-        vr_norm = np.sqrt(np.einsum("ij,ij->i", vr, vr))
-        v_meas = np.zeros(n + 1)
+        # per-step records, analysed after the loop (keeps the loop lean)
+        VF = np.zeros((n + 1, 3))  # foot velocity [m/s]
+        PF = np.zeros((n + 1, 3))  # foot position [m]
+        TAU = np.zeros((n, nv))  # applied torques [N·m]
+        V = np.zeros((n, nv))  # joint velocities after each step [rad/s]
+        Q = np.zeros((n, m.nq))
         q = np.array(G.q_start, dtype=float)
-        v = np.zeros(m.nv)
-        tau_max, v_max = ctrl.tau_max, ctrl.v_max
-        tau_sat = tau_max * (1 - 1e-4)
-        v_sat = v_max * (1 - 1e-4)
-        vtol = P.velocity_tolerance_mps
-        tau_first = np.full(m.nv, -1)
-        tau_last = np.zeros(m.nv, dtype=int)
-        tau_steps = np.zeros(m.nv, dtype=int)
-        vel_first = np.full(m.nv, -1)
-        vel_last = np.zeros(m.nv, dtype=int)
-        vel_steps = np.zeros(m.nv, dtype=int)
-        worst_v = 0.0
-        worst_p = 0.0
-        peak_tau = np.zeros(m.nv)
-        peak_v = np.zeros(m.nv)
+        v = np.zeros(nv)
+        tau_max = ctrl.tau_max
+        neg_tau_max = -tau_max
+        vtol2 = P.velocity_tolerance_mps ** 2
         failed_k = -1
         relaxed = qp_fail = 0
-        excess = 0.0
         sub = P.sim_substeps
         h_dt = dt / sub
         vec = m.nq == m.nv
-        qmin, qmax = ctrl.q_min, ctrl.q_max
         from scipy.linalg import lapack
 
         posv = lapack.dposv
-        neg_tau_max = -tau_max
         minimum, maximum = np.minimum, np.maximum
+        build, solve = ctrl.build, ctrl.solve
+        early = P.early_stop
         k_done = n
         for k in range(n):
             if k & 63 == 0:
                 _check_cancel(cancel)
-            pb = ctrl.build(q, v, pr[k], vr[k], ar[k])
+            pb = build(q, v, pr[k], vr[k], ar[k])
+            VF[k] = pb.v_foot
+            PF[k] = pb.p_foot
             ev = pb.v_foot - vr[k]
-            e = math.sqrt(ev @ ev)
-            v_meas[k] = math.sqrt(pb.v_foot @ pb.v_foot)
-            if e > worst_v:
-                worst_v = e
-            ep = pb.p_foot - pr[k]
-            ep = math.sqrt(ep @ ep)
-            if ep > worst_p:
-                worst_p = ep
-            if e > vtol and failed_k < 0:
+            if failed_k < 0 and ev @ ev > vtol2:
                 failed_k = k
-                if P.early_stop:
+                if early:
                     k_done = k
                     break
-            sol = ctrl.solve(pb)
-            relaxed += sol.relaxed
-            qp_fail += not sol.ok
+            sol = solve(pb)
+            if sol.relaxed:
+                relaxed += 1
+            if not sol.ok:
+                qp_fail += 1
             tau = minimum(maximum(sol.tau, neg_tau_max), tau_max)
-            abs_tau = np.abs(tau)
-            maximum(peak_tau, abs_tau, out=peak_tau)
-            sat = abs_tau >= tau_sat
-            if sat.any():
-                idx = np.nonzero(sat)[0]
-                tau_first[idx] = np.where(tau_first[idx] < 0, k, tau_first[idx])
-                tau_last[idx] = k
-                tau_steps[idx] += 1
+            TAU[k] = tau
             if sub == 1:
-                a = posv(pb.M, tau - pb.h)[1]  # M is symmetric positive definite
-                v = v + a * dt
+                v = v + posv(pb.M, tau - pb.h)[1] * dt  # a = M⁻¹(τ − h), M symmetric positive definite
                 q = q + v * dt if vec else pin.integrate(m, q, v * dt)
             else:
                 for _ in range(sub):
@@ -210,69 +191,72 @@ class TrialRunner:
                     hk = pin.nle(m, ctrl.data, q, v)
                     v = v + posv(Mk, tau - hk)[1] * h_dt
                     q = q + v * h_dt if vec else pin.integrate(m, q, v * h_dt)
-            abs_v = np.abs(v)
-            maximum(peak_v, abs_v, out=peak_v)
-            vs = abs_v >= v_sat
-            if vs.any():
-                idx = np.nonzero(vs)[0]
-                vel_first[idx] = np.where(vel_first[idx] < 0, k, vel_first[idx])
-                vel_last[idx] = k
-                vel_steps[idx] += 1
-            if vec:
-                ex = max((qmin - q).max(), (q - qmax).max())
-                if ex > excess:
-                    excess = float(ex)
+            V[k] = v
+            Q[k] = q
         end_err = None
+        last = k_done  # rows 0..last of VF/PF are filled
         if k_done == n:
             p, vf, _, _ = ctrl.kinematics(q, v)
+            VF[n], PF[n] = vf, p
             ev = vf - vr[n]
-            e = math.sqrt(ev @ ev)
-            v_meas[n] = math.sqrt(vf @ vf)
-            worst_v = max(worst_v, e)
-            if e > vtol and failed_k < 0:
+            if failed_k < 0 and ev @ ev > vtol2:
                 failed_k = n
             d = p - G.p_end
             end_err = math.sqrt(d @ d)
+        else:
+            VF[last], PF[last] = pb.v_foot, pb.p_foot
+        ev = VF[: last + 1] - vr[: last + 1]
+        verr = np.sqrt(np.einsum("ij,ij->i", ev, ev))
+        ep = PF[: last + 1] - pr[: last + 1]
+        worst_v = float(verr.max())
+        worst_p = float(np.sqrt(np.einsum("ij,ij->i", ep, ep)).max())
+        steps = k_done
+        TAU, V, Q = TAU[:steps], V[:steps], Q[:steps]
+        excess = 0.0
+        if steps and vec:
+            excess = max(0.0, float((ctrl.q_min - Q).max()), float((Q - ctrl.q_max).max()))
         tol_end = P.end_tolerance_frac * G.swing_length_m
+        vtol = P.velocity_tolerance_mps
         reasons = []
         if failed_k >= 0:
             reasons.append(f"foot velocity error above {vtol:g} m/s at t = {failed_k * dt:.3f} s")
         if end_err is not None and end_err > tol_end:
             reasons.append(f"foot ends {end_err * 1000:.1f} mm from its destination (allowed {tol_end * 1000:.1f} mm)")
-        passed = not reasons
         sats = []
-        for kind, first, last, steps, lim in (("torque", tau_first, tau_last, tau_steps, tau_max),
-                                              ("velocity", vel_first, vel_last, vel_steps, v_max)):
-            for i in range(m.nv):
-                if first[i] >= 0 and lim[i] < BIG:
-                    sats.append(Saturation(kind, self.names[i], round(first[i] * dt, 9), round(last[i] * dt, 9),
-                                           int(steps[i])))
-        sats.sort(key=lambda s: (-s.steps, s.first_s))
+        abs_tau, abs_v = np.abs(TAU), np.abs(V)
+        for kind, absx, lim in (("torque", abs_tau, tau_max), ("velocity", abs_v, ctrl.v_max)):
+            hit = absx >= lim * (1 - 1e-4)
+            for i in range(nv):
+                ks = np.nonzero(hit[:, i])[0]
+                if len(ks) and lim[i] < BIG:
+                    sats.append(Saturation(kind, self.names[i], round(ks[0] * dt, 9), round(ks[-1] * dt, 9), len(ks)))
+        sats.sort(key=lambda x: (-x.steps, x.first_s))
+        peak_tau = abs_tau.max(axis=0) if steps else np.zeros(nv)
+        peak_v = abs_v.max(axis=0) if steps else np.zeros(nv)
         stride = max(1, int(round(P.profile_dt_s / dt)))
-        last = k_done if k_done < n else n
         ks = np.arange(0, last + 1, stride)
         if ks[-1] != last:
             ks = np.append(ks, last)
         return TrialResult(
             duration_s=round(T, 9),
-            passed=passed,
+            passed=not reasons,
             end_error_m=end_err,
             end_tolerance_m=tol_end,
-            worst_velocity_error_mps=float(worst_v),
-            worst_position_error_m=float(worst_p),
+            worst_velocity_error_mps=worst_v,
+            worst_position_error_m=worst_p,
             failed_at_s=None if failed_k < 0 else round(failed_k * dt, 9),
             stopped_early=k_done < n,
             reason="; ".join(reasons),
-            steps=k_done,
+            steps=steps,
             relaxed_steps=int(relaxed),
             qp_failures=int(qp_fail),
-            position_limit_excess_rad=float(max(excess, 0.0)),
+            position_limit_excess_rad=float(excess),
             saturations=tuple(sats),
             peak_torque_nm={nm: round(float(x), 6) for nm, x in zip(self.names, peak_tau, strict=True)},
             peak_speed_radps={nm: round(float(x), 6) for nm, x in zip(self.names, peak_v, strict=True)},
             t_s=tuple(np.round(ks * dt, 6).tolist()),
-            v_ref_mps=tuple(np.round(vr_norm[ks], 5).tolist()),
-            v_mps=tuple(np.round(v_meas[ks], 5).tolist()),
+            v_ref_mps=tuple(np.round(np.linalg.norm(vr[ks], axis=1), 5).tolist()),
+            v_mps=tuple(np.round(np.linalg.norm(VF[ks], axis=1), 5).tolist()),
         )
 
 
