@@ -89,15 +89,19 @@ def _sphere(r: float) -> yourdfpy.Geometry:
 
 
 def _segment_link(name: str, kind: str, mass: float, r: float, length: float, up: bool = False) -> yourdfpy.Link:
-    """A uniform cylinder from the link origin along -z (``up``: along +z)."""
+    """A uniform cylinder from the link origin along -z (``up``: along +z).
+
+    Its visual is named ``<link>_body``: viewers (viser) name scene nodes after visuals, and a
+    visual named like its link would replace the link's frame.
+    """
     com = (0.0, 0.0, length / 2 if up else -length / 2)
     o = _T(com)
     g = _cyl(r, length)
     return yourdfpy.Link(
         name=name,
         inertial=_inertial(mass, com, _cyl_inertia_z(mass, r, length)),
-        visuals=[_visual(name, kind, o, g)],
-        collisions=[_collision(name, o, g)],
+        visuals=[_visual(f"{name}_body", kind, o, g)],
+        collisions=[_collision(f"{name}_body", o, g)],
     )
 
 
@@ -197,8 +201,8 @@ def build_robot(design: Design) -> yourdfpy.Robot:
         yourdfpy.Link(
             name="foot",
             inertial=_inertial(m.foot_mass, com, _box_inertia(m.foot_mass, size)),
-            visuals=[_visual("foot", "foot", _T(com), _box(size))],
-            collisions=[_collision("foot", _T(com), _box(size))],
+            visuals=[_visual("foot_body", "foot", _T(com), _box(size))],
+            collisions=[_collision("foot_body", _T(com), _box(size))],
         )
     )
     for frame in (C.HIP_PITCH_FRAME, C.ANKLE_FRAME, C.SOLE_FRAME):

@@ -106,8 +106,8 @@ def test_no_mimic_knee_joint_and_names(files):
         assert gone not in jm
     assert "parallel_bar" not in urdf.link_map and "hip_link" not in urdf.link_map
     visuals = [v.name for link in urdf.robot.links for v in link.visuals]
-    assert not any(n.startswith("knee_gear") or n == "parallel_bar" for n in visuals)
-    assert "knee_plate" in visuals and "thigh" in visuals and "shin" in visuals
+    assert not any(n.startswith("knee_gear") or n.startswith("parallel_bar") for n in visuals)
+    assert "knee_plate" in visuals and "thigh_body" in visuals and "shin_body" in visuals
     for frame in (C.HIP_PITCH_FRAME, C.ANKLE_FRAME, C.SOLE_FRAME):
         assert frame in urdf.link_map
 

@@ -200,7 +200,7 @@ ankle_roll_limit = 0.6  # [rad]
       <mass value="0.5"/>
       <inertia ixx="0.0035822916666666664" ixy="0.0" ixz="0.0" iyy="0.0035822916666666664" iyz="0.0" izz="0.00015625000000000003"/>
     </inertial>
-    <visual name="thigh">
+    <visual name="thigh_body">
       <geometry>
         <cylinder radius="0.025" length="0.29"/>
       </geometry>
@@ -209,7 +209,7 @@ ankle_roll_limit = 0.6  # [rad]
         <color rgba="0.9 0.45 0.1 1.0"/>
       </material>
     </visual>
-    <collision name="thigh">
+    <collision name="thigh_body">
       <geometry>
         <cylinder radius="0.025" length="0.29"/>
       </geometry>
@@ -262,7 +262,7 @@ ankle_roll_limit = 0.6  # [rad]
       <mass value="0.08"/>
       <inertia ixx="0.0005637916666666667" ixy="0.0" ixz="0.0" iyy="0.0005637916666666667" iyz="0.0" izz="6.25e-06"/>
     </inertial>
-    <visual name="parallel_bar">
+    <visual name="parallel_bar_body">
       <geometry>
         <cylinder radius="0.0125" length="0.29"/>
       </geometry>
@@ -271,7 +271,7 @@ ankle_roll_limit = 0.6  # [rad]
         <color rgba="0.85 0.75 0.2 1.0"/>
       </material>
     </visual>
-    <collision name="parallel_bar">
+    <collision name="parallel_bar_body">
       <geometry>
         <cylinder radius="0.0125" length="0.29"/>
       </geometry>
@@ -284,7 +284,7 @@ ankle_roll_limit = 0.6  # [rad]
       <mass value="0.45"/>
       <inertia ixx="0.0032240625" ixy="0.0" ixz="0.0" iyy="0.0032240625" iyz="0.0" izz="0.00014062500000000002"/>
     </inertial>
-    <visual name="shin">
+    <visual name="shin_body">
       <geometry>
         <cylinder radius="0.025" length="0.29"/>
       </geometry>
@@ -293,7 +293,7 @@ ankle_roll_limit = 0.6  # [rad]
         <color rgba="0.2 0.5 0.85 1.0"/>
       </material>
     </visual>
-    <collision name="shin">
+    <collision name="shin_body">
       <geometry>
         <cylinder radius="0.025" length="0.29"/>
       </geometry>
@@ -322,7 +322,7 @@ ankle_roll_limit = 0.6  # [rad]
       <mass value="0.55"/>
       <inertia ixx="0.00048583333333333334" ixy="0.0" ixz="0.0" iyy="0.0023329166666666667" iyz="0.0" izz="0.002589583333333333"/>
     </inertial>
-    <visual name="foot">
+    <visual name="foot_body">
       <geometry>
         <box size="0.22 0.09 0.05"/>
       </geometry>
@@ -331,7 +331,7 @@ ankle_roll_limit = 0.6  # [rad]
         <color rgba="0.3 0.3 0.32 1.0"/>
       </material>
     </visual>
-    <collision name="foot">
+    <collision name="foot_body">
       <geometry>
         <box size="0.22 0.09 0.05"/>
       </geometry>

@@ -187,7 +187,7 @@ ankle_roll_limit = 0.6  # [rad]
         <color rgba="0.1 0.1 0.12 1.0"/>
       </material>
     </visual>
-    <visual name="thigh">
+    <visual name="thigh_body">
       <geometry>
         <cylinder radius="0.025" length="0.29"/>
       </geometry>
@@ -202,7 +202,7 @@ ankle_roll_limit = 0.6  # [rad]
       </geometry>
       <origin xyz="-0.02 0.0 -0.03" rpy="0.0 0.0 0.0"/>
     </collision>
-    <collision name="thigh">
+    <collision name="thigh_body">
       <geometry>
         <cylinder radius="0.025" length="0.29"/>
       </geometry>
@@ -224,7 +224,7 @@ ankle_roll_limit = 0.6  # [rad]
         <color rgba="0.65 0.68 0.72 1.0"/>
       </material>
     </visual>
-    <visual name="shin">
+    <visual name="shin_body">
       <geometry>
         <cylinder radius="0.025" length="0.29"/>
       </geometry>
@@ -239,7 +239,7 @@ ankle_roll_limit = 0.6  # [rad]
       </geometry>
       <origin xyz="-0.02 0.0 -0.04" rpy="0.0 0.0 0.0"/>
     </collision>
-    <collision name="shin">
+    <collision name="shin_body">
       <geometry>
         <cylinder radius="0.025" length="0.29"/>
       </geometry>
@@ -268,7 +268,7 @@ ankle_roll_limit = 0.6  # [rad]
       <mass value="0.55"/>
       <inertia ixx="0.00048583333333333334" ixy="0.0" ixz="0.0" iyy="0.0023329166666666667" iyz="0.0" izz="0.002589583333333333"/>
     </inertial>
-    <visual name="foot">
+    <visual name="foot_body">
       <geometry>
         <box size="0.22 0.09 0.05"/>
       </geometry>
@@ -277,7 +277,7 @@ ankle_roll_limit = 0.6  # [rad]
         <color rgba="0.3 0.3 0.32 1.0"/>
       </material>
     </visual>
-    <collision name="foot">
+    <collision name="foot_body">
       <geometry>
         <box size="0.22 0.09 0.05"/>
       </geometry>
