@@ -176,3 +176,38 @@ def test_peer_models_pass(name):
     res = fast_for_urdf(path, s.foot_frame, s.hip_pitch_joint, s.leg_joints, s.knee_joint)
     assert res.status == "ok" and 0.05 < res.fast_s < 2.0
     assert res.elapsed_s < 1.0
+
+
+def test_pass_fail_is_monotone_around_fast(design, decart):
+    """A trial at every millisecond from FAST - 30 ms to FAST + 40 ms: fails below, passes from FAST on."""
+    import numpy as np
+
+    from decart_kin.fast import leg_for_design, scan
+
+    Ts = np.round(np.arange(decart.fast_s - 0.030, decart.fast_s + 0.0405, 0.001), 6)
+    trials = scan(leg_for_design(design), Ts)
+    assert first_non_monotone(trials) is None
+    first = min(t.duration_s for t in trials if t.passed)
+    assert first == pytest.approx(decart.fast_s)
+
+
+def test_reference_loop_gives_the_same_verdicts(design, decart):
+    from decart_kin.fast import leg_for_design, swing_geometry
+    from decart_kin.fast.reference import ReferenceRunner
+
+    leg = leg_for_design(design)
+    g = swing_geometry(leg)
+    P = FastParams()
+    for T in (decart.fast_s - 0.001, decart.fast_s):
+        a = run_trial(leg, g, T, P)
+        b = ReferenceRunner(leg, g, P).run(T)
+        assert a.passed == b.passed
+        if a.passed:
+            assert a.end_error_m == pytest.approx(b.end_error_m, abs=1e-6)
+            assert a.worst_velocity_error_mps == pytest.approx(b.worst_velocity_error_mps, abs=1e-6)
+
+
+def test_progress_never_goes_back(design):
+    seen = []
+    fast_for_design(design, serial=False, params=FastParams(t_guess_s=1.0), progress=lambda f, m: seen.append(f))
+    assert seen == sorted(seen) and seen[-1] == 1.0

@@ -142,10 +142,13 @@ def fast_for_leg(leg: LegSpec, params: FastParams | None = None, progress: Progr
     n_guess = min(max(int(round(P.t_guess_s / r)), n_min), n_max)
     trials: dict[int, TrialResult] = {}
 
+    shown = [0.0]
+
     def report(message: str, remaining: float) -> None:
         if progress is not None:
             done = len(trials)
-            progress(min(0.99, done / (done + max(remaining, 0.0) + 1e-9)), message)
+            shown[0] = max(shown[0], min(0.99, done / (done + max(remaining, 0.0) + 1e-9)))  # never goes back
+            progress(shown[0], message)
 
     def trial(n: int, remaining: float) -> bool:
         _check_cancel(cancel)
