@@ -18,13 +18,16 @@ from .errors import DecartError
 COMMANDS = ("urdf", "ik", "rods", "convert_serial", "export", "fast", "serve")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``decart`` parser; with ``only``, just that subcommand's module is imported (faster start-up)."""
     parser = argparse.ArgumentParser(
         prog="decart",
         description="DecARt leg kinematics, URDF generation, FAST metric and the explorer server.",
     )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
+        if only is not None and name != only:
+            continue
         try:
             module = importlib.import_module(f"decart_kin.commands.{name}")
         except ModuleNotFoundError as exc:
@@ -35,8 +38,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _command_of(argv: list[str]) -> str | None:
+    """The subcommand module named by argv (``convert-serial`` -> ``convert_serial``), if it is one of ours."""
+    first = next((a for a in argv if not a.startswith("-")), None)
+    name = first.replace("-", "_") if first else None
+    return name if name in COMMANDS else None
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(only=_command_of(argv))
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)

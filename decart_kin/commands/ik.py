@@ -14,7 +14,6 @@ import numpy as np
 
 from ..conventions import SOLE_FRAME
 from ..kinematics import FORMS, inverse_kinematics, joint_dict, rotation_rpy
-from ..models import design_urdf_path, pinocchio_sole_pose
 from ._common import add_design_arg, design_of, finite_float, print_json
 
 
@@ -33,6 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..models import design_urdf_path, pinocchio_sole_pose
     design = design_of(args)
     pos = np.array([args.x, args.y, -args.height])
     rpy = np.array([args.roll, args.pitch, args.yaw])

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import sys
 
-from ..urdf_build import build_robot, urdf_bytes
 from ._common import add_design_arg, design_of
 
 
@@ -17,6 +16,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..urdf_build import build_robot, urdf_bytes
     design = design_of(args)
     data = urdf_bytes(build_robot(design), design)
     if args.output:
