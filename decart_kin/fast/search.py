@@ -23,6 +23,8 @@ from .params import FastParams
 from .simulate import TrialResult, TrialRunner, _check_cancel
 
 Progress = Callable[[float, str], None]
+#: Most joint vectors kept in :attr:`FastResult.trajectory` (the JSON stays small).
+MAX_TRAJECTORY_SAMPLES = 101
 
 
 @dataclass(frozen=True)
@@ -41,6 +43,11 @@ class FastResult:
         trials: every duration tried, sorted by duration.
         model: names of the leg's parts (foot frame, hip pitch, knee, joints) and its source.
         elapsed_s: wall time of the estimate [s].
+        trajectory: the motion of the FAST trial (the passing trial with the shortest duration), for
+            replaying it: ``duration_s`` [s], ``joints`` (names in q order), ``t_s`` [s] (increasing, at
+            most :data:`MAX_TRAJECTORY_SAMPLES`, a subset of the trial's profile times, first 0 and last
+            T) and ``q_rad`` (one joint vector [rad] per time), ``foot_frame``, ``p_start_m``,
+            ``p_end_m`` [m]; None when no duration passes.
     """
 
     leg: str
@@ -56,6 +63,7 @@ class FastResult:
     trials: tuple[TrialResult, ...]
     model: dict[str, Any] = field(default_factory=dict)
     elapsed_s: float = 0.0
+    trajectory: dict[str, Any] | None = None
 
     def to_dict(self, profiles: bool = True) -> dict[str, Any]:
         """The CLI's JSON object (no NaN: missing values are null)."""
@@ -73,6 +81,7 @@ class FastResult:
             "model": self.model,
             "elapsed_s": self.elapsed_s,
             "trials": [t.to_dict(profiles) for t in self.trials],
+            "trajectory": self.trajectory,
         })
 
 
@@ -114,6 +123,38 @@ def _limiting(trial: TrialResult | None, fallback: TrialResult | None) -> dict[s
     return {"kind": "none", "joint": None, "first_s": None, "last_s": None, "steps": 0,
             "trial_duration_s": None if t is None else t.duration_s,
             "trial": "no limit saturated (tracking error of the controller alone)", "all": []}
+
+
+def q_joint_names(model) -> tuple[str, ...]:
+    """Names of a Pinocchio model's configuration entries in q order (one per q index; mimic joints skipped)."""
+    out = [""] * model.nq
+    for j in range(1, model.njoints):
+        jm = model.joints[j]
+        if jm.nq == 0 or jm.idx_q < 0 or "Mimic" in jm.shortname():
+            continue
+        for k in range(jm.nq):
+            out[jm.idx_q + k] = model.names[j] if jm.nq == 1 else f"{model.names[j]}[{k}]"
+    return tuple(out)
+
+
+def _trajectory(leg: LegSpec, geom: SwingGeometry, trial: TrialResult | None) -> dict[str, Any] | None:
+    """The replayable motion of ``trial``: at most MAX_TRAJECTORY_SAMPLES of its profile samples, ends kept."""
+    if trial is None or not trial.q_rad:
+        return None
+    n = len(trial.q_rad)
+    stride = max(1, math.ceil((n - 1) / (MAX_TRAJECTORY_SAMPLES - 1)))
+    idx = list(range(0, n, stride))
+    if idx[-1] != n - 1:
+        idx.append(n - 1)
+    return {
+        "duration_s": trial.duration_s,
+        "joints": list(q_joint_names(leg.model)),
+        "foot_frame": leg.foot_frame,
+        "t_s": [trial.t_s[i] for i in idx],
+        "q_rad": [[round(v, 7) for v in trial.q_rad[i]] for i in idx],
+        "p_start_m": geom.p_start.tolist(),
+        "p_end_m": geom.p_end.tolist(),
+    }
 
 
 def _check_params(params: FastParams | None) -> FastParams:
@@ -222,6 +263,7 @@ def fast_for_leg(leg: LegSpec, params: FastParams | None = None, progress: Progr
         leg=leg.name, fast_s=fast, status=status, message=msg, swing_length_m=L, apex_m=geom.apex_m,
         stretched_length_m=geom.stretched_length_m, walking_velocity_mps=vel, limiting=limiting,
         parameters=P, trials=tried, model=model_info, elapsed_s=time.perf_counter() - t0,
+        trajectory=_trajectory(leg, geom, None if hi is None else trials[hi]),
     )
 
 

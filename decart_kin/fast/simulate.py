@@ -60,6 +60,8 @@ class TrialResult:
         saturations: limits reached (torque within 1e-4 relative of its limit, velocity likewise).
         peak_torque_nm, peak_speed_radps: largest |τ| and |v| of each joint (joint name -> value).
         t_s, v_ref_mps, v_mps: foot speed profile |v_ref| and |v_foot| sampled every profile_dt_s.
+        q_rad: the joint vector (model q order, :attr:`LegSpec.joint_names`) [rad] at each ``t_s``
+            (not in :meth:`to_dict`: :class:`~decart_kin.fast.search.FastResult` exports the FAST trial's).
     """
 
     duration_s: float
@@ -81,6 +83,7 @@ class TrialResult:
     t_s: tuple[float, ...] = field(default=(), repr=False)
     v_ref_mps: tuple[float, ...] = field(default=(), repr=False)
     v_mps: tuple[float, ...] = field(default=(), repr=False)
+    q_rad: tuple[tuple[float, ...], ...] = field(default=(), repr=False, compare=False)
 
     def to_dict(self, profiles: bool = True) -> dict:
         d = {
@@ -237,6 +240,10 @@ class TrialRunner:
         ks = np.arange(0, last + 1, stride)
         if ks[-1] != last:
             ks = np.append(ks, last)
+        # q at t = k dt: the start pose for k = 0, else the state after step k - 1 (only the sampled rows)
+        q_s = np.empty((len(ks), m.nq))
+        q_s[ks == 0] = G.q_start
+        q_s[ks > 0] = Q[ks[ks > 0] - 1]
         return TrialResult(
             duration_s=round(T, 9),
             passed=not reasons,
@@ -257,6 +264,7 @@ class TrialRunner:
             t_s=tuple(np.round(ks * dt, 6).tolist()),
             v_ref_mps=tuple(np.round(np.linalg.norm(vr[ks], axis=1), 5).tolist()),
             v_mps=tuple(np.round(np.linalg.norm(VF[ks], axis=1), 5).tolist()),
+            q_rad=tuple(map(tuple, q_s.tolist())),
         )
 
 
