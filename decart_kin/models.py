@@ -27,23 +27,30 @@ def design_urdf_bytes(design: Design) -> bytes:
     return _urdf_bytes_cached(design)
 
 
-def design_urdf_path(design: Design) -> Path:
-    """A URDF file on disk whose content is the URDF of ``design``.
+def urdf_file(data: bytes, committed: Path, stem: str) -> Path:
+    """A file on disk holding ``data``: ``committed`` when it matches, else ``<stem>.urdf`` in the cache.
 
-    The committed ``urdf/decart.urdf`` when it matches, else a file in the user
-    cache (``$XDG_CACHE_HOME/decart`` or the temp dir) named by the design digest.
+    The cache is ``$XDG_CACHE_HOME/decart`` or the temp dir; the file is written atomically.
     """
-    data = design_urdf_bytes(design)
-    if REPO_URDF.is_file() and REPO_URDF.read_bytes() == data:
-        return REPO_URDF
+    if committed.is_file() and committed.read_bytes() == data:
+        return committed
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path(tempfile.gettempdir())) / "decart"
     base.mkdir(parents=True, exist_ok=True)
-    path = base / f"decart_{design.digest()}.urdf"
+    path = base / f"{stem}.urdf"
     if not path.is_file() or path.read_bytes() != data:
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_bytes(data)
         tmp.replace(path)
     return path
+
+
+def design_urdf_path(design: Design) -> Path:
+    """A URDF file on disk whose content is the URDF of ``design``.
+
+    The committed ``urdf/decart.urdf`` when it matches, else a file in the user
+    cache named by the design digest (:func:`urdf_file`).
+    """
+    return urdf_file(design_urdf_bytes(design), REPO_URDF, f"decart_{design.digest()}")
 
 
 @functools.lru_cache(maxsize=32)

@@ -44,8 +44,6 @@ import copy
 import functools
 import io
 import math
-import os
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Final
@@ -518,19 +516,11 @@ def serial_urdf_path(design: Design) -> Path:
     """A file whose content is :func:`serial_urdf_bytes` of ``design``.
 
     The committed ``urdf/decart_s.urdf`` when it matches, else a file in the user
-    cache (``$XDG_CACHE_HOME/decart`` or the temp dir) named by the design digest.
+    cache named by the design digest (:func:`decart_kin.models.urdf_file`).
     """
-    data = serial_urdf_bytes(design)
-    if REPO_SERIAL_URDF.is_file() and REPO_SERIAL_URDF.read_bytes() == data:
-        return REPO_SERIAL_URDF
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path(tempfile.gettempdir())) / "decart"
-    base.mkdir(parents=True, exist_ok=True)
-    path = base / f"decart_s_{design.digest()}.urdf"
-    if not path.is_file() or path.read_bytes() != data:
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_bytes(data)
-        tmp.replace(path)
-    return path
+    from .models import urdf_file
+
+    return urdf_file(serial_urdf_bytes(design), REPO_SERIAL_URDF, f"decart_s_{design.digest()}")
 
 
 @functools.lru_cache(maxsize=32)
