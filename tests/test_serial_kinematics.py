@@ -1,0 +1,178 @@
+"""DecARt-S closed-form IK/FK against Pinocchio FK on the serial URDF (decart_kin.serial.serial_urdf_bytes)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from decart_kin.design import default_design
+from decart_kin.errors import InvalidInput, UnreachableTarget
+from decart_kin.serial import SERIAL_ACTUATED_JOINTS, serial_urdf_bytes
+from decart_kin.serial_kinematics import (
+    serial_fk,
+    serial_geometry,
+    serial_ik,
+    serial_ik_reachable,
+    serial_joint_dict,
+)
+
+DESIGN = default_design()
+GEOM = serial_geometry(DESIGN)
+LO, HI = GEOM.lower_limits, GEOM.upper_limits
+
+
+@pytest.fixture(scope="module")
+def spin():
+    """Pinocchio FK of the serial URDF: q -> (sole position, sole rotation, ankle position)."""
+    import pinocchio as pin
+
+    model = pin.buildModelFromXML(serial_urdf_bytes(DESIGN).decode())
+    assert [model.names[j] for j in range(1, model.njoints)] == list(SERIAL_ACTUATED_JOINTS)
+    data = model.createData()
+    sole, ankle = model.getFrameId("sole"), model.getFrameId("ankle")
+
+    def fk(q):
+        pin.framesForwardKinematics(model, data, np.asarray(q, float))
+        return (np.array(data.oMf[sole].translation), np.array(data.oMf[sole].rotation),
+                np.array(data.oMf[ankle].translation))
+
+    return fk
+
+
+def _margin(k: int) -> tuple[float, float]:
+    return float(LO[k]) + 1e-6, float(HI[k]) - 1e-6
+
+
+joint_vectors = st.tuples(*(st.floats(*_margin(k)) for k in range(6))).map(np.array)
+
+
+def test_geometry_comes_from_the_serial_urdf_and_matches_the_design():
+    d = DESIGN
+    # the merged thigh (hip_link + thigh) ends at the knee; the merged shin (knee_link + shin) at the ankle
+    assert np.allclose(GEOM.upper_m, [0, 0, -(d.l1 + d.l2)], atol=1e-12)
+    assert np.allclose(GEOM.lower_m, [0, 0, -(d.l3 + d.l2)], atol=1e-12)
+    assert np.allclose(GEOM.sole_m, [0, 0, -d.l4], atol=1e-12)
+    assert GEOM.joints == SERIAL_ACTUATED_JOINTS
+    assert LO[3] == 0.0 and HI[3] > 2.0  # the knee bends one way only
+    assert GEOM.ankle_reach_m == pytest.approx(d.ankle_reach_m, abs=1e-9)  # the same reach as DecARt
+
+
+def test_positive_knee_puts_the_knee_ahead_of_the_hip_ankle_line():
+    fk = serial_fk(DESIGN, [0, 0, 0, 1.0, 0, 0])
+    assert fk.ankle_m[0] < 0  # the shin's lower end moved backward: the knee is ahead of the line
+
+
+@given(joint_vectors)
+def test_fk_matches_pinocchio(q):
+    import pinocchio as pin
+
+    model = pin.buildModelFromXML(serial_urdf_bytes(DESIGN).decode())
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    M = data.oMf[model.getFrameId("sole")]
+    fk = serial_fk(DESIGN, q)
+    assert np.abs(fk.position_m - M.translation).max() < 1e-12
+    assert np.abs(fk.rotation - M.rotation).max() < 1e-12
+
+
+@given(joint_vectors)
+def test_ik_reaches_pinocchio_targets_to_1e_9(spin, q):
+    p, R, _ = spin(q)
+    from decart_kin.kinematics import rpy_from_rotation
+
+    rpy = rpy_from_rotation(R)
+    q_ik = serial_ik(DESIGN, p, rpy)
+    assert q_ik.shape == (6,) and np.all(np.isfinite(q_ik))
+    assert np.all(q_ik >= LO) and np.all(q_ik <= HI)
+    p2, R2, _ = spin(q_ik)
+    assert np.linalg.norm(p2 - p) < 1e-9
+    assert np.abs(R2 - R).max() < 1e-9
+
+
+@given(st.floats(-0.35, 0.35), st.floats(-0.25, 0.25), st.floats(0.25, 0.76), st.floats(-0.3, 0.3),
+       st.floats(-0.4, 0.4), st.floats(-0.5, 0.5))
+def test_ik_of_drawn_sole_targets_is_exact_or_says_why(spin, x, y, h, roll, pitch, yaw):
+    target = np.array([x, y, -h])
+    rpy = np.array([roll, pitch, yaw])
+    try:
+        q = serial_ik(DESIGN, target, rpy)
+    except UnreachableTarget as exc:
+        assert "DecARt-S target" in str(exc) and "out of reach" in str(exc)
+        _, ok = serial_ik_reachable(DESIGN, target, rpy)
+        assert not ok
+        return
+    p, R, _ = spin(q)
+    assert np.linalg.norm(p - target) < 1e-9
+    from decart_kin.kinematics import rotation_rpy
+
+    assert np.abs(R - rotation_rpy(rpy)).max() < 1e-9
+
+
+def test_batch_is_the_same_as_one_by_one(spin):
+    rng = np.random.default_rng(7)
+    q = rng.uniform(LO + 1e-3, HI - 1e-3, size=(4, 5, 6))
+    fk = serial_fk(DESIGN, q)
+    q_ik = serial_ik(DESIGN, fk.position_m, fk.rpy_rad)
+    assert q_ik.shape == (4, 5, 6)
+    for i in range(4):
+        for j in range(5):
+            assert np.allclose(q_ik[i, j], serial_ik(DESIGN, fk.position_m[i, j], fk.rpy_rad[i, j]), atol=1e-12)
+            assert np.linalg.norm(spin(q_ik[i, j])[0] - fk.position_m[i, j]) < 1e-9
+
+
+def test_flat_foot_default_and_stretched_leg(spin):
+    q = serial_ik(DESIGN, [0.0, 0.0, -0.77])  # stretched: knee exactly 0
+    assert np.allclose(q, 0.0, atol=1e-7)
+    q = serial_ik(DESIGN, [0.1, 0.0, -0.55])
+    _, R, _ = spin(q)
+    assert np.allclose(R, np.eye(3), atol=1e-9)
+    assert q[3] > 0.5  # the serial leg bends its knee to shorten
+
+
+def test_too_far_and_too_close_name_the_distance_and_the_range():
+    with pytest.raises(UnreachableTarget, match=r"distance of 0\.8500 m, the serial leg reaches 0\.2099 to 0\.7200 m"):
+        serial_ik(DESIGN, [0.0, 0.0, -0.90])
+    with pytest.raises(UnreachableTarget, match=r"reaches 0\.2099 to 0\.7200 m"):
+        serial_ik(DESIGN, [0.0, 0.0, -0.15])
+    with pytest.raises(UnreachableTarget, match=r"z=-0\.9000 m"):
+        serial_ik(DESIGN, [0.0, 0.0, -0.90])
+
+
+def test_joint_out_of_range_is_named():
+    with pytest.raises(UnreachableTarget, match=r"hip_yaw = 1\.0000 rad, outside its range \[-0\.7000, 0\.7000\]"):
+        serial_ik(DESIGN, [0.0, 0.0, -0.6], [0.0, 0.0, 1.0])
+
+
+def test_impossible_orientation_is_named():
+    with pytest.raises(UnreachableTarget, match="cannot give this foot orientation"):
+        serial_ik(DESIGN, [0.0, 0.0, -0.6], [1.4, 0.0, 0.0])
+
+
+def test_batch_error_names_the_first_bad_target_and_the_count():
+    targets = np.array([[0.0, 0.0, -0.6], [0.0, 0.0, -0.95], [0.0, 0.0, -0.99]])
+    with pytest.raises(UnreachableTarget, match=r"batch index \(1,\), 2 unreachable in all") as ei:
+        serial_ik(DESIGN, targets)
+    assert ei.value.index == (1,) and ei.value.count == 2
+    q, ok = serial_ik_reachable(DESIGN, targets)
+    assert ok.tolist() == [True, False, False]
+    assert np.all(np.isfinite(q)) and np.all(q >= LO) and np.all(q <= HI)
+
+
+@pytest.mark.parametrize("bad, err, match", [
+    ([0.0, 0.0], InvalidInput, r"shape \(\.\.\., 3\)"),
+    ([np.nan, 0.0, -0.6], UnreachableTarget, "non-finite"),
+    ([np.inf, 0.0, -0.6], UnreachableTarget, "non-finite"),
+])
+def test_bad_input(bad, err, match):
+    with pytest.raises(err, match=match):
+        serial_ik(DESIGN, bad)
+    with pytest.raises(InvalidInput, match=r"shape \(\.\.\., 6\)"):
+        serial_fk(DESIGN, [0.0] * 5)
+    with pytest.raises(InvalidInput, match="6 joint angles"):
+        serial_joint_dict([0.0] * 5)
+
+
+def test_joint_dict_names_the_serial_joints():
+    assert list(serial_joint_dict(np.arange(6.0))) == list(SERIAL_ACTUATED_JOINTS)
