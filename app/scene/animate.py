@@ -44,9 +44,11 @@ class Animator:
     def running(self) -> bool:
         return self._thread is not None and self._thread.is_alive()
 
-    def stop(self) -> None:
+    def stop(self, wait: bool = True) -> None:
+        """Stop the animation; with ``wait`` (default) until its thread ends (never call it so under a lock
+        the frame function takes: pass ``wait=False`` there)."""
         with self._lock:
             self._stop.set()
             th = self._thread
-        if th is not None and th is not threading.current_thread():
+        if wait and th is not None and th is not threading.current_thread():
             th.join(timeout=1.0)

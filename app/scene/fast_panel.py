@@ -3,6 +3,11 @@
 A run is two background jobs (:mod:`app.jobs`); a new run cancels the old one. The
 chart shows the foot speed of the trials against their reference, over the swing
 phase t/T (trials have different durations T), resampled for drawing only.
+
+"Play the FAST swing" replays the FAST trial's joint trajectory (the library's
+``FastResult.trajectory``: the passing trial with the shortest duration) on the
+3D leg, and on DecARt-S beside it when the Teach tab shows it, in real time or
+slowed down, looping until it is switched off.
 """
 
 from __future__ import annotations
@@ -11,14 +16,21 @@ import threading
 
 import numpy as np
 
+from decart_kin.conventions import ACTUATED_JOINTS
+
 from .. import lib
 from ..jobs import fast_job
+from .animate import Animator
 from .session import Session
 
 DEBOUNCE_S = 0.3  #: live mode waits this long after the last design change before re-running
 _PHASE = np.linspace(0.0, 1.0, 101)
 _TRIAL_COLORS = ("#1e64e6", "#8a5cf6", "#0ea5a4", "#d97706", "#64748b", "#db2777")
 _MAX_TRIALS_DRAWN = 5
+#: replay speeds: label -> swing seconds per wall-clock second
+REPLAY_SPEEDS = {"1x": 1.0, "0.25x": 0.25, "0.1x": 0.1}
+REPLAY_HOLD_S = 0.5  #: wall-clock pause at the end of each replayed swing [s]
+REPLAY_FPS = 60.0
 
 
 def trial_curves(trials: list[dict], limit: int = _MAX_TRIALS_DRAWN) -> tuple[list[dict], list[np.ndarray], np.ndarray]:
@@ -103,13 +115,27 @@ class FastPanel:
         self.progress = g.add_progress_bar(0.0, animated=False)
         self.message = g.add_markdown("Press **Run FAST**.")
         self.table = g.add_markdown(results_table(self.results, {}))
+        self.anim = Animator()
+        self.replay_frames = 0  #: frames drawn by the replay (for tests)
+        self.replaying = False
+        self._replay_sync = False
+        with g.add_folder("The FAST swing on the leg"):
+            self.play = g.add_checkbox("Play the FAST swing on the leg (loops)", False,
+                                       hint="replays the fastest passing trial's joint motion, DecARt-S too if shown")
+            self.speed = g.add_dropdown("Replay speed", tuple(REPLAY_SPEEDS), initial_value="0.25x",
+                                        hint="1x is real time")
+            self.replay_note = g.add_markdown("Run FAST, then play its swing on the leg.")
         self.chart = None
         self._chart_folder = g.add_folder("Foot speed of the trials (DecARt)")
         self.b_run.on_click(lambda _: self.run())
+        self.play.on_update(lambda _: self._on_play())
+        self.speed.on_update(lambda _: self._on_play())
         s.on_design(self.on_design)
 
     # runs ------------------------------------------------------------------
     def on_design(self, _design) -> None:
+        if self.available:
+            self.stop_replay(wait=False)  # the trajectory belongs to the old design (called under the lock)
         if not self.available or not self.live.value:
             return
         if self._timer is not None:
@@ -121,6 +147,7 @@ class FastPanel:
     def run(self) -> None:
         if not self.available or self.s.closed:
             return
+        self.stop_replay()
         jobs = self.s.state.jobs
         with self.s.lock:
             for job_id in self._jobs.values():
@@ -194,7 +221,87 @@ class FastPanel:
                 aspect=1.4,
             )
 
+    # the swing on the leg -------------------------------------------------
+    def _teach(self):
+        from .teach import TeachPanel
+
+        return next((p for p in self.s.panels if isinstance(p, TeachPanel)), None)
+
+    def _on_play(self) -> None:
+        if self._replay_sync:
+            return
+        if self.play.value:
+            self.start_replay()
+        else:
+            self.stop_replay()
+
+    def stop_replay(self, wait: bool = True) -> None:
+        """Stop the replay and untick its checkbox."""
+        if not self.available:
+            return
+        self.anim.stop(wait=wait)
+        self.replaying = False
+        self._replay_sync = True
+        try:
+            self.play.value = False
+        finally:
+            self._replay_sync = False
+
+    def start_replay(self) -> bool:
+        """Loop the FAST trial's joint trajectory on the leg(s); False (and a note) without a FAST result."""
+        s = self.s
+        with s.lock:
+            trajs = {leg: (self.results.get(leg) or {}).get("trajectory") for leg in self.LEGS}
+        main = trajs.get("DecARt")
+        if not main:
+            self.replay_note.content = "No FAST swing to play yet: press **Run FAST** first (and wait for DecARt)."
+            self._replay_sync = True
+            try:
+                self.play.value = False
+            finally:
+                self._replay_sync = False
+            return False
+        teach = self._teach()
+        if teach is not None:
+            teach.anim.stop()
+        factor = REPLAY_SPEEDS.get(self.speed.value, 1.0)
+        legs = []  # (times [s], joint names, q rows [rad], pose function)
+        order = {n: i for i, n in enumerate(main["joints"])}
+        q_main = [[row[order[j]] for j in ACTUATED_JOINTS] for row in main["q_rad"]]
+        legs.append((np.asarray(main["t_s"], float), q_main,
+                     lambda q: s.set_joints(q, source="fast_replay")))
+        serial = trajs.get("DecARt-S")
+        shown = teach is not None and teach.serial_leg is not None
+        if serial and shown:
+            legs.append((np.asarray(serial["t_s"], float), serial["q_rad"],
+                         lambda q, names=tuple(serial["joints"]): teach.set_serial_joints(names, q)))
+        T = max(float(t[-1]) for t, _, _ in legs)
+        period = T / factor + REPLAY_HOLD_S  # wall-clock seconds per loop
+        note = f"Playing the FAST swing of DecARt (T = {float(main['duration_s']):.3f} s)"
+        if len(legs) > 1:
+            note += f" and DecARt-S (T = {float(serial['duration_s']):.3f} s)"
+        elif serial:
+            note += " (tick *Show DecARt-S beside* in the Teach tab to see DecARt-S too)"
+        self.replay_note.content = note + f" at {self.speed.value}, looping."
+        self.replay_frames = 0
+
+        def frame(t_wall: float) -> bool:
+            if s.closed:
+                return False
+            t_swing = min((t_wall % period) * factor, T)  # the hold at the end shows the last pose
+            with s.lock:
+                for times, qs, pose in legs:
+                    k = min(int(np.searchsorted(times, t_swing)), len(times) - 1)
+                    pose(qs[k])
+                self.replay_frames += 1
+            return True
+
+        self.replaying = True
+        self.anim.start(frame, duration_s=float("inf"), fps=REPLAY_FPS)
+        return True
+
     def close(self) -> None:
+        self.anim.stop()
         if self._timer is not None:
             self._timer.cancel()
         for job_id in self._jobs.values():

@@ -85,6 +85,14 @@ class ExplorerScene:
                     "message": u.message if u else "",
                     "rods": getattr(_rods(s), "state", None),
                     "fast": {k: v for k, v in (getattr(_fast(s), "results", None) or {}).items()},
+                    "fast_replay": {
+                        "playing": bool(getattr(_fast(s), "replaying", False)),
+                        "frames": int(getattr(_fast(s), "replay_frames", 0)),
+                    },
+                    "teach": {
+                        "serial_shown": getattr(_teach(s), "serial_leg", None) is not None,
+                        "twin_frames": int(getattr(_teach(s), "twin_frames", 0)),
+                    },
                 }
             )
         return out
@@ -104,6 +112,12 @@ def _rods(s: Session):
     from .rods_overlay import RodsOverlay
 
     return next((p for p in s.panels if isinstance(p, RodsOverlay)), None)
+
+
+def _teach(s: Session):
+    from .teach import TeachPanel
+
+    return next((p for p in s.panels if isinstance(p, TeachPanel)), None)
 
 
 def _fast(s: Session):

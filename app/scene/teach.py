@@ -3,7 +3,10 @@
 The leg axis (hip-pitch axis to the ankle), the foot's locus while only the
 leg-length motor turns (a straight line through the hip-pitch axis: forward
 kinematics over the leg-length range, the other joints held), animations that move
-one motor only, and DecARt-S beside DecARt doing the same leg-pitch swing.
+one motor only, and DecARt-S beside DecARt following the same sole target: the same
+foot swing on both legs, DecARt by its closed-form IK, DecARt-S by
+:func:`decart_kin.serial_kinematics.serial_ik`, with each motor's speed
+(:func:`decart_kin.serial_kinematics.twin_swing`).
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import math
 
 import numpy as np
 
+from decart_kin.errors import DecartError, UnreachableTarget
 from decart_kin.kinematics import forward_kinematics
 
 from .. import lib
@@ -22,6 +26,17 @@ from .session import PoseUpdate, Session
 AXIS_COLOR = (20, 20, 20)
 LOCUS_COLOR = (240, 150, 0)
 SERIAL_OFFSET_M = (0.0, -0.45, 0.0)  #: DecARt-S stands this far to the right of DecARt
+SWING_S = 1.5  #: duration of the Teach swing [s] (slow enough to watch; FAST plays the fastest one)
+SWING_SAMPLES = 91
+SWING_REPEATS = 3
+SWING_HOLD_S = 0.6  #: pause at the end of each swing [s]
+#: sources of poses that drive DecARt-S themselves (the serial leg does not follow them by IK)
+DRIVEN_SOURCES = ("twin", "fast_replay")
+_SPEED_ROWS = (  # (label, DecARt joint, DecARt-S joint)
+    ("leg pitch motor", "leg_pitch", "leg_pitch"),
+    ("leg-length motor (DecARt) / knee (DecARt-S)", "leg_length", "knee"),
+    ("ankle pitch", "ankle_pitch", "ankle_pitch"),
+)
 
 
 class TeachPanel:
@@ -31,6 +46,9 @@ class TeachPanel:
         self.anim = Animator()
         self.serial_leg: LegView | None = None
         self.serial_label = None
+        self.decart_label = None
+        self.twin = None  #: the last TwinSwing played
+        self.twin_frames = 0  #: frames of the twin swing drawn (for tests)
         g.add_markdown(
             "**Quasi-telescopic:** turning only the leg-length motor moves the foot on a straight line "
             "through the hip-pitch axis (orange: the ankle's path), so swinging (leg-pitch motor) and "
@@ -42,13 +60,14 @@ class TeachPanel:
         self.b_stop = g.add_button("Stop", color="gray")
         self.serial_ok = lib.available("serial")
         if self.serial_ok:
-            self.show_serial = g.add_checkbox("Show DecARt-S beside (serial twin)", False)
-            self.b_swing = g.add_button("Swing both (same leg-pitch swing)")
+            self.show_serial = g.add_checkbox("Show DecARt-S beside (same sole target)", False)
+            self.b_swing = g.add_button("Swing both (same foot swing)")
             self.show_serial.on_update(lambda _: self._toggle_serial())
             self.b_swing.on_click(lambda _: self._swing_both())
         else:
             g.add_markdown("**DecARt-S: not available yet** (`decart_kin.serial` is not in this build).")
         self.note = g.add_markdown("")
+        self.speeds = g.add_markdown("")
         self.axis = s.scene.add_line_segments(
             "/teach/axis", np.zeros((1, 2, 3), np.float32), np.array(AXIS_COLOR, np.uint8), thickness=0.004
         )
@@ -58,7 +77,7 @@ class TeachPanel:
         self.show_axis.on_update(lambda _: self._visibility())
         self.b_length.on_click(lambda _: self._one_motor(3))
         self.b_pitch.on_click(lambda _: self._one_motor(2))
-        self.b_stop.on_click(lambda _: self.anim.stop())
+        self.b_stop.on_click(lambda _: self.stop_all())
         s.on_pose(self.on_pose)
         s.on_design(self.on_design)
 
@@ -83,10 +102,23 @@ class TeachPanel:
         self.axis.points = np.array([[np.zeros(3), 1.12 * ankle]], np.float32)
         ankles = fk.ankle_m[1:]  # the ankle (foot point): on the leg axis for every leg length
         self.locus.points = np.stack([ankles[:-1], ankles[1:]], axis=1).astype(np.float32)
-        if self.serial_leg is not None:
-            self._pose_serial(u.q)
+        if self.serial_leg is not None and u.source not in DRIVEN_SOURCES:
+            self._pose_serial(u)
+
+    def stop_all(self) -> None:
+        """Stop this panel's animation and the FAST replay."""
+        self.anim.stop()
+        fast = self._fast_panel()
+        if fast is not None:
+            fast.stop_replay()
+
+    def _fast_panel(self):
+        from .fast_panel import FastPanel
+
+        return next((p for p in self.s.panels if isinstance(p, FastPanel)), None)
 
     def on_design(self, design) -> None:
+        self.anim.stop(wait=False)  # called under the session lock, which the frames take
         if self.serial_leg is not None:
             self._remove_serial()
             self._add_serial()
@@ -94,6 +126,7 @@ class TeachPanel:
     # one motor at a time ---------------------------------------------------
     def _one_motor(self, k: int) -> None:
         s = self.s
+        self.stop_all()
         q0 = list(s.q)
         d = s.design
         name = ("hip_yaw", "hip_roll", "leg_pitch", "leg_length")[k]
@@ -127,7 +160,7 @@ class TeachPanel:
             if self.show_serial.value and self.serial_leg is None:
                 self._add_serial()
                 if self.s.last is not None:
-                    self._pose_serial(self.s.last.q)
+                    self._pose_serial(self.s.last)
             elif not self.show_serial.value and self.serial_leg is not None:
                 self._remove_serial()
 
@@ -142,50 +175,103 @@ class TeachPanel:
             return
         x, y, z = SERIAL_OFFSET_M
         self.serial_label = self.s.scene.add_label("/decart_s_label", "DecARt-S (serial)", position=(x, y, z + 0.2))
-        self.s.scene.add_label("/decart_label", "DecARt", position=(0.0, 0.0, 0.2))
+        self.decart_label = self.s.scene.add_label("/decart_label", "DecARt", position=(0.0, 0.0, 0.2))
 
     def _remove_serial(self) -> None:
         if self.serial_leg is not None:
             self.serial_leg.remove()
             self.serial_leg = None
-        if self.serial_label is not None:
-            self.serial_label.remove()
-            self.serial_label = None
+        for name in ("serial_label", "decart_label"):
+            label = getattr(self, name)
+            if label is not None:
+                label.remove()
+                setattr(self, name, None)
 
-    def _pose_serial(self, q) -> None:
-        """DecARt-S with DecARt's hip and ankle joint angles, its knee stretched (it has no length motor)."""
+    def set_serial_joints(self, names, q) -> bool:
+        """Pose DecARt-S by joint name -> angle [rad] (for the FAST replay); False when it is not shown."""
         leg = self.serial_leg
         if leg is None:
+            return False
+        vals = dict(zip(names, q, strict=True))
+        leg.set_joints({n: float(vals.get(n, 0.0)) for n in leg.actuated})
+        return True
+
+    def _pose_serial(self, u: PoseUpdate) -> None:
+        """DecARt-S with its sole at DecARt's sole pose (its own closed-form IK); out of its reach, it stays."""
+        from decart_kin.serial import SERIAL_ACTUATED_JOINTS
+        from decart_kin.serial_kinematics import serial_ik
+
+        if self.serial_leg is None:
             return
-        vals = {
-            "hip_yaw": q[0],
-            "hip_roll": q[1],
-            "leg_pitch": q[2],
-            "knee": 0.0,
-            "ankle_roll": q[4],
-            "ankle_pitch": q[5],
-        }
-        leg.set_joints({n: vals.get(n, 0.0) for n in leg.actuated})
+        r = u.reached
+        try:
+            q = serial_ik(self.s.design, [r.x, r.y, -r.height], [r.roll, r.pitch, r.yaw])
+        except UnreachableTarget as exc:
+            msg = f"DecARt-S stays where it was: {exc}"
+            self.s.defer("teach_serial", lambda m=msg: setattr(self.note, "content", m))
+            return
+        except DecartError as exc:
+            msg = f"Warning: DecARt-S IK: {exc}"
+            self.s.defer("teach_serial", lambda m=msg: setattr(self.note, "content", m))
+            return
+        self.set_serial_joints(SERIAL_ACTUATED_JOINTS, q)
+        if u.source in ("sliders", "gizmo", "joints", "reset"):
+            self.s.defer("teach_serial", lambda: setattr(
+                self.note, "content", "DecARt-S (right) puts its sole where DecARt's is, by its own IK."))
 
     def _swing_both(self) -> None:
+        """Both legs follow the same sole swing (FAST's start and end points, slowed to SWING_S seconds)."""
+        from decart_kin.serial_kinematics import twin_swing
+
         s = self.s
+        self.stop_all()
         with s.lock:
-            self.show_serial.value = True
-        self.s.set_joints([0.0, 0.0, 0.0, 0.0, 0.0, 0.0], source="animation")
-        tilt = math.radians(30.0)
+            self.show_serial.value = True  # runs _toggle_serial
+            try:
+                twin = twin_swing(s.design, duration_s=SWING_S, samples=SWING_SAMPLES)
+            except DecartError as exc:
+                self.note.content = f"Warning: the swing cannot be shown for this design: {exc}"
+                return
+            self.twin = twin
+            self.twin_frames = 0
+            q_rest = s.q
         self.note.content = (
-            "Both legs swing the same 60° with the leg-pitch motor (30° behind to 30° ahead): the same motors and "
-            "masses; the FAST tab compares how fast each can do it."
+            "Both soles follow **the same swing** (30° behind to 30° ahead, foot flat), each leg by its own IK. "
+            "DecARt swings with its **pitch motor** and only trims its length; DecARt-S must **bend and "
+            "stretch its knee** through the swing, and its knee motor works much harder (speeds below)."
         )
+        T = float(twin.t_s[-1])
+        period = T + SWING_HOLD_S
+        peaks = (twin.peak_speed_decart_radps, twin.peak_speed_serial_radps)
 
         def frame(t: float) -> bool:
             if s.closed:
                 return False
-            a = tilt * math.cos(math.pi * t / 1.5)
-            s.set_joints([0.0, 0.0, a, 0.0, 0.0, -a], source="animation")
+            k = int(np.searchsorted(twin.t_s, min(t % period, T)))
+            k = min(k, len(twin.t_s) - 1)
+            with s.lock:
+                s.set_joints(twin.q_decart[k], source="twin")
+                self.set_serial_joints(twin.joints_serial, twin.q_serial[k])
+                self.twin_frames += 1
+            s.defer("teach_speeds", lambda k=k: self._show_speeds(twin, k, peaks))
             return True
 
-        self.anim.start(frame, duration_s=6.0)
+        self.anim.start(frame, duration_s=SWING_REPEATS * period, done=lambda: s.set_joints(q_rest, source="animation"))
+
+    def _show_speeds(self, twin, k: int, peaks) -> None:
+        qd = dict(zip(twin.joints_decart, twin.qd_decart[k], strict=True))
+        qs = dict(zip(twin.joints_serial, twin.qd_serial[k], strict=True))
+        lines = [
+            f"**Motor speeds [rad/s]** at t = {twin.t_s[k]:.2f} s of {twin.t_s[-1]:.2f} s (peak over the swing)",
+            "",
+            "| motor | DecARt | DecARt-S |",
+            "|---|---|---|",
+        ]
+        for label, jd, js in _SPEED_ROWS:
+            lines.append(
+                f"| {label} | {qd[jd]:+.2f} ({peaks[0][jd]:.2f}) | {qs[js]:+.2f} ({peaks[1][js]:.2f}) |"
+            )
+        self.speeds.content = "\n".join(lines)
 
     def close(self) -> None:
         self.anim.stop()
