@@ -176,3 +176,30 @@ def test_bad_input(bad, err, match):
 
 def test_joint_dict_names_the_serial_joints():
     assert list(serial_joint_dict(np.arange(6.0))) == list(SERIAL_ACTUATED_JOINTS)
+
+
+def test_twin_swing_follows_one_sole_path_on_both_legs():
+    from decart_kin.kinematics import forward_kinematics
+    from decart_kin.serial_kinematics import twin_swing
+
+    tw = twin_swing(DESIGN, duration_s=1.0, samples=41)
+    assert np.all(np.diff(tw.t_s) > 0) and tw.t_s[-1] == pytest.approx(1.0)
+    assert np.abs(forward_kinematics(DESIGN, tw.q_decart).position_m - tw.sole_m).max() < 1e-9
+    assert np.abs(serial_fk(DESIGN, tw.q_serial).position_m - tw.sole_m).max() < 1e-9
+    assert tw.sole_m[0, 0] < 0 < tw.sole_m[-1, 0]  # from behind to ahead
+    assert np.all(np.isfinite(tw.qd_decart)) and np.all(np.isfinite(tw.qd_serial))
+    # DecARt swings with the pitch motor alone from end to end; DecARt-S's knee bends and stretches again
+    assert tw.q_decart[0, 2] == pytest.approx(-tw.q_decart[-1, 2], abs=1e-9)
+    assert tw.q_serial[:, 3].max() - tw.q_serial[0, 3] > 0.8
+    assert tw.peak_speed_serial_radps["knee"] > tw.peak_speed_decart_radps["leg_length"]
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"duration_s": 0.0}, "duration_s"), ({"samples": 2}, "samples"), ({"tilt_deg": 90.0}, "tilt_deg"),
+    ({"length_factor": 1.2}, "length_factor"), ({"samples": 10.5}, "samples"),
+])
+def test_twin_swing_refuses_bad_parameters_with_the_range(kwargs, match):
+    from decart_kin.serial_kinematics import twin_swing
+
+    with pytest.raises(InvalidInput, match=rf"{match}=.*(valid range|integer in)"):
+        twin_swing(DESIGN, **kwargs)

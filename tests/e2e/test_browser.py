@@ -231,6 +231,16 @@ def test_fast_run_completes_and_its_result_appears(page, server):
     assert f"{result['fast_s']:.3f}" in page.locator("body").inner_text()
     time.sleep(1.0)  # let the chart draw
     page.screenshot(path=str(SHOTS / "fast.png"))
+    assert result["trajectory"]["t_s"][-1] == result["fast_s"]
+    # the FAST swing plays on the leg, looping, until it is switched off
+    page.get_by_text("Play the FAST swing on the leg").click()
+    s = _wait_session(server, page, lambda s: s["fast_replay"]["playing"] and s["fast_replay"]["frames"] > 30,
+                      "the FAST swing replaying on the leg")
+    poses = {tuple(round(v, 9) for v in q) for q in result["trajectory"]["q_rad"]}
+    assert tuple(round(v, 9) for v in s["q"]) in poses
+    _visible_text(page, "Playing the FAST swing").wait_for(timeout=10_000)
+    page.get_by_text("Play the FAST swing on the leg").click()
+    _wait_session(server, page, lambda s: not s["fast_replay"]["playing"], "the replay to stop")
 
 
 def test_urdf_download_loads_in_pinocchio(page, server, tmp_path):
