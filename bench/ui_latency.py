@@ -6,7 +6,9 @@ moves the "height" and "x" sliders 1000 times. Each sample times the slider
 assignment, which runs the callback synchronously: closed-form IK, the rod solver,
 the leg's joint frames, the gizmo, the rods and teach overlays and the GUI text,
 up to viser queueing the messages. No browser is needed (messages are queued the
-same way with or without one). Last line: one JSON object.
+same way with or without one). The baseline, in the same run on the same session and
+poses, poses the leg with viser's stock ``ViserUrdf.update_cfg`` instead of the app's
+per-joint update. Last line: one JSON object.
 
     python bench/ui_latency.py [--n 1000]
 """
@@ -51,27 +53,36 @@ def main() -> int:
         rng = np.random.default_rng(0)
         heights = rng.uniform(0.35, 0.74, args.n + 50)
         xs = rng.uniform(-0.1, 0.1, args.n + 50)
-        samples = []
-        unreachable = 0
-        for i in range(args.n + 50):  # the first 50 warm caches up and are not counted
-            slider, value = (height, round(heights[i], 4)) if i % 2 == 0 else (x, round(xs[i], 4))
-            t0 = time.perf_counter()
-            slider.value = value  # runs the on_update callback synchronously, as a browser event does
-            dt = time.perf_counter() - t0
-            if i >= 50:
-                samples.append(dt)
-                unreachable += not session.last.reachable
-        ms = np.array(samples) * 1e3
+
+        def run() -> tuple[np.ndarray, int]:
+            samples, unreachable = [], 0
+            for i in range(args.n + 50):  # the first 50 warm caches up and are not counted
+                slider, value = (height, round(heights[i], 4)) if i % 2 == 0 else (x, round(xs[i], 4))
+                t0 = time.perf_counter()
+                slider.value = value  # runs the on_update callback synchronously, as a browser event does
+                dt = time.perf_counter() - t0
+                if i >= 50:
+                    samples.append(dt)
+                    unreachable += not session.last.reachable
+            return np.array(samples) * 1e3, unreachable
+
+        ms, unreachable = run()
+        # Baseline, same session and poses: the leg posed by viser's stock ViserUrdf.update_cfg.
+        session.leg.set_joints = session.leg.set_joints_stock
+        ms_stock, _ = run()
         session.close()
     finally:
         server.stop()
     out = {
         "benchmark": "ui_latency",
         "what": "pose slider callback -> scene update queued (IK + rods + leg + overlays + GUI), server side",
-        "n": len(samples),
+        "n": len(ms),
         "p50_ms": round(float(np.percentile(ms, 50)), 3),
         "p95_ms": round(float(np.percentile(ms, 95)), 3),
         "max_ms": round(float(ms.max()), 3),
+        "stock_update_cfg_p50_ms": round(float(np.percentile(ms_stock, 50)), 3),
+        "stock_update_cfg_p95_ms": round(float(np.percentile(ms_stock, 95)), 3),
+        "speedup_p95_vs_stock": round(float(np.percentile(ms_stock, 95) / np.percentile(ms, 95)), 2),
         "unreachable_samples": int(unreachable),
         "rods": lib.available("rods"),
         "python": platform.python_version(),
@@ -79,6 +90,8 @@ def main() -> int:
     }
     print(f"pose slider -> scene update: p50 {out['p50_ms']:.2f} ms, p95 {out['p95_ms']:.2f} ms over {out['n']} updates"
           f" (rods {'on' if out['rods'] else 'not available'})")
+    print(f"baseline, leg posed by ViserUrdf.update_cfg: p50 {out['stock_update_cfg_p50_ms']:.2f} ms, "
+          f"p95 {out['stock_update_cfg_p95_ms']:.2f} ms; ratio at p95 {out['speedup_p95_vs_stock']:.2f}x")
     print(json.dumps(out))
     return 0
 

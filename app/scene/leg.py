@@ -61,10 +61,15 @@ class LegView:
         """The scene node name of a link (children drawn there move with it)."""
         return node_path(self.urdf, link, self.root)
 
+    def set_joints_stock(self, values: Mapping[str, float]) -> None:
+        """Pose the leg through viser's own ``ViserUrdf.update_cfg`` (the general path; the benchmark's baseline)."""
+        self.viser_urdf.update_cfg(np.array([values[n] for n in self.actuated]))
+        self._last.clear()
+
     def set_joints(self, values: Mapping[str, float]) -> None:
         """Pose the leg; ``values`` holds (at least) every actuated joint [rad]."""
         if not self._moving:
-            self.viser_urdf.update_cfg(np.array([values[n] for n in self.actuated]))
+            self.set_joints_stock(values)
             return
         last = self._last
         for name, R0, axis, mimic, handle in self._moving:
