@@ -270,3 +270,18 @@ def test_design_slider_reruns_fast_live(page, server):
     assert s["fast"]["DecARt"]["design_digest"] == s["design_digest"]
     page.get_by_role("tab", name="FAST").click()
     _visible_text(page, "FAST done").wait_for(timeout=30_000)
+
+
+def test_teach_panel_shows_decart_s_beside_and_swings_both(page, server):
+    """Teach: DecARt-S appears beside DecARt and both follow the same foot swing."""
+    page.get_by_role("tab", name="Teach").click()
+    page.get_by_text("Show DecARt-S beside (same sole target)").click()
+    _wait_session(server, page, lambda s: s["teach"]["serial_shown"], "DecARt-S shown beside DecARt")
+    before = _canvas(page)
+    page.get_by_role("button", name="Swing both (same foot swing)").click()
+    s = _wait_session(server, page, lambda s: s["teach"]["twin_frames"] > 5, "the twin swing playing")
+    assert s["teach"]["twin_frames"] > 5
+    time.sleep(0.4)
+    assert _canvas(page) != before
+    _close_notices(page)
+    page.screenshot(path=str(SHOTS / "teach.png"))
