@@ -30,7 +30,8 @@ class ExplorerScene:
 
     @property
     def port(self) -> int:
-        assert self.server is not None
+        if self.server is None:
+            raise RuntimeError("the 3D scene is not started yet (ExplorerScene.start)")
         return self.server.get_port()
 
     def start(self) -> ExplorerScene:

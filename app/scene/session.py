@@ -86,14 +86,7 @@ class Session:
         self._flusher: threading.Thread | None = None
         self._design_listeners: list[Callable[[Design], None]] = []
 
-        self.scene.add_grid(
-            "/ground",
-            width=2.0,
-            height=2.0,
-            cell_size=0.1,
-            section_size=0.5,
-            position=(0.0, 0.0, -self._ground_depth()),
-        )
+        self._add_ground()
         self.leg = LegView(target, decart_urdf(self.design), "/leg")
         self.requested = default_target(self.design)
         self.reached = self.requested
@@ -237,6 +230,17 @@ class Session:
             with self.lock:
                 self._place_gizmo(upd.q)  # snap back onto the leg
 
+    def _add_ground(self) -> None:
+        """The ground grid just below the stretched sole (re-added when the design changes the leg length)."""
+        self.scene.add_grid(
+            "/ground",
+            width=2.0,
+            height=2.0,
+            cell_size=0.1,
+            section_size=0.5,
+            position=(0.0, 0.0, -self._ground_depth()),
+        )
+
     # -- design ------------------------------------------------------------
     def set_design(self, design: Design) -> PoseUpdate:
         """Regenerate the leg from a new (validated) design and keep the pose if it is still reachable."""
@@ -244,14 +248,7 @@ class Session:
             self.design = design
             self.leg.remove()
             self.leg = LegView(self.target, decart_urdf(design), "/leg")
-            self.scene.add_grid(
-                "/ground",
-                width=2.0,
-                height=2.0,
-                cell_size=0.1,
-                section_size=0.5,
-                position=(0.0, 0.0, -self._ground_depth()),
-            )
+            self._add_ground()
             for fn in self._design_listeners:
                 fn(design)
             try:
