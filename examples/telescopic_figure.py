@@ -19,6 +19,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pinocchio as pin  # noqa: E402
 
+from decart_kin.conventions import ACTUATED_JOINTS  # noqa: E402
 from decart_kin.design import default_design  # noqa: E402
 from decart_kin.models import pinocchio_model  # noqa: E402
 
@@ -47,7 +48,9 @@ def main() -> None:
     colors = plt.cm.viridis(np.linspace(0.1, 0.85, 5))
     soles = []
     for j3, c in zip(np.linspace(0.0, lo * 0.95, 5), colors, strict=True):
-        q = np.array([0.0, 0.0, pitch, j3, 0.0, j3])  # ankle_pitch = leg_length holds the foot along the leg
+        q = np.zeros(6)
+        q[[ACTUATED_JOINTS.index("leg_pitch"), ACTUATED_JOINTS.index("leg_length")]] = pitch, j3
+        q[ACTUATED_JOINTS.index("ankle_pitch")] = j3  # ankle_pitch = leg_length holds the foot along the leg
         p = leg_points(model, data, q)
         chain = [p["hip_link"], p["thigh"], p["knee_link"], p["shin"], p["ankle"], p["sole"]]
         xs, zs = [v[0] for v in chain], [v[2] for v in chain]

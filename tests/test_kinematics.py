@@ -139,7 +139,7 @@ def test_telescopic_only_the_length_motor_moves_the_foot_along_the_leg_axis(desi
         d = a - hip
         ankle_axis_dev.append(np.linalg.norm(d - (d @ axis) * axis))
         # the ankle motors hold the foot parallel to the leg axis: ankle_pitch cancels the shin's -leg_length tilt
-        q[5] = j3
+        q[ACTUATED_JOINTS.index("ankle_pitch")] = j3
         s, _ = pin_fk(q, "sole")
         d = s - hip
         sole_axis_dev.append(np.linalg.norm(d - (d @ axis) * axis))

@@ -10,10 +10,13 @@ import math
 
 import numpy as np
 
+from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.errors import DecartError
 
 from .. import lib
 from .session import FRONT_BLUE, INACTIVE_GREY, REAR_RED, PoseUpdate, Session
+
+_LENGTH, _ROLL, _PITCH = (ACTUATED_JOINTS.index(j) for j in ("leg_length", "ankle_roll", "ankle_pitch"))
 
 
 def rod_colors(rods: list[dict]) -> np.ndarray:
@@ -80,7 +83,7 @@ class RodsOverlay:
         if not self.available:
             return
         try:
-            solved = lib.solve_rods(self.s.design, u.q[3], u.q[4], u.q[5])
+            solved = lib.solve_rods(self.s.design, u.q[_LENGTH], u.q[_ROLL], u.q[_PITCH])
         except DecartError as exc:
             if self.summary is not None:
                 self.summary.content = f"Rod solver: {exc}"
