@@ -39,6 +39,8 @@ class DesignPanel:
         g = s.gui
         self._sync = False
         g.add_markdown("Change the leg; it regenerates live. With **Live** on in the FAST tab, FAST re-runs.")
+        #: One line of FAST results, kept current by the FAST panel, visible while the sliders move.
+        self.fast_line = g.add_markdown("FAST: –")
         self.sliders = {}
         d = s.design
         for key, (lo, hi), step in MAIN_KEYS:

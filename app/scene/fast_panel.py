@@ -23,7 +23,7 @@ from ..jobs import fast_job
 from .animate import Animator
 from .session import Session
 
-DEBOUNCE_S = 0.3  #: live mode waits this long after the last design change before re-running
+DEBOUNCE_S = 0.15  #: live mode waits this long after the last design change before re-running
 _PHASE = np.linspace(0.0, 1.0, 101)
 _TRIAL_COLORS = ("#1e64e6", "#8a5cf6", "#0ea5a4", "#d97706", "#64748b", "#db2777")
 _MAX_TRIALS_DRAWN = 5
@@ -171,6 +171,7 @@ class FastPanel:
             if not self.serial:
                 self.status_of["DecARt-S"] = "not available yet"
             self.table.content = results_table(self.results, self.status_of)
+            self._summary_line(run_no)
 
     def _on_job(self, leg: str, run_no: int, snap: dict) -> None:
         with self.s.lock:
@@ -188,10 +189,27 @@ class FastPanel:
                     self._draw_chart(snap["result"])
             self.progress.value = 100.0 * sum(self._progress.values()) / max(1, len(self._jobs))
             self.table.content = results_table(self.results, self.status_of)
+            self._summary_line(run_no)
             if all(self.status_of.get(k) in ("done", "failed", "cancelled") for k in self._jobs):
                 self.progress.value = 100.0
                 if not self.message.content.startswith("Warning"):
                     self.message.content = f"FAST done (run {run_no})."
+
+    def _summary_line(self, run_no: int) -> None:
+        """The Design panel's one-line FAST summary (so a design change shows its FAST where the slider is)."""
+        from .design_panel import DesignPanel
+
+        panel = next((p for p in self.s.panels if isinstance(p, DesignPanel)), None)
+        if panel is None:
+            return
+        parts = []
+        for leg in self._jobs:
+            r = self.results.get(leg)
+            fast = (r or {}).get("fast_s")
+            parts.append(f"{leg} {fast:.3f} s" if fast is not None else f"{leg} {self.status_of.get(leg, '')}")
+        a, b = ((self.results.get(k) or {}).get("fast_s") for k in ("DecARt", "DecARt-S"))
+        ratio = f" (DecARt-S / DecARt = {b / a:.2f})" if a and b else ""
+        panel.fast_line.content = f"**FAST (run {run_no})**: " + " · ".join(parts) + ratio
 
     def _draw_chart(self, result: dict) -> None:
         chosen, curves, ref = trial_curves(result.get("trials") or [])

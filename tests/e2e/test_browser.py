@@ -261,12 +261,21 @@ def test_design_slider_reruns_fast_live(page, server):
     before = _session(server, page)["design_digest"]
     page.get_by_role("tab", name="Design").click()
     box = number_box(page, "thigh_mass [kg]")
+    line = page.locator("p").filter(has_text="FAST (run").filter(visible=True)
+    seen = line.first.inner_text() if line.count() else ""
     t0 = time.perf_counter()
     box.fill("0.9")
     box.press("Enter")
+    # the Design tab's one-line summary shows the new run's result next to the slider
+    page.wait_for_function(  # polled inside the page: no round trip per check
+        """seen => [...document.querySelectorAll('p')].some(
+               p => p.offsetParent !== null && p.innerText.includes('DecARt-S / DecARt =') && p.innerText !== seen)""",
+        arg=seen,
+        timeout=30_000,
+    )
+    print(f"design change -> FAST result shown in the Design tab: {time.perf_counter() - t0:.2f} s")
     s = _wait_session(server, page, lambda s: s["design_digest"] != before and s["fast"].get("DecARt"),
                       "a live FAST result for the new design", timeout_s=60)
-    print(f"design change -> FAST result on the server: {time.perf_counter() - t0:.2f} s")
     assert s["fast"]["DecARt"]["design_digest"] == s["design_digest"]
     page.get_by_role("tab", name="FAST").click()
     _visible_text(page, "FAST done").wait_for(timeout=30_000)
