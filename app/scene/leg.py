@@ -83,5 +83,9 @@ class LegView:
                 handle.wxyz = (R0 @ vtf.SO3.exp(axis * a)).wxyz
 
     def remove(self) -> None:
-        self.viser_urdf.remove()
+        """Remove the leg: its root frame, and with it every node ViserUrdf put below it.
+
+        (``ViserUrdf.remove`` removes each joint frame after its parent went, and viser warns
+        once per node about the redundant removals.)
+        """
         self.frame.remove()
