@@ -43,9 +43,7 @@ def available(kind: str) -> bool:
     attr = {"rods": "solve_rods", "serial": "serial_urdf_bytes", "fast": "fast_for_design"}[kind]
     try:
         return hasattr(_module(kind), attr)
-    except NotAvailable:
-        return False
-    except Exception:  # a module being written right now may not import cleanly yet
+    except (NotAvailable, ImportError):
         return False
 
 

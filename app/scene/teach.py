@@ -169,7 +169,7 @@ class TeachPanel:
 
         try:
             self.serial_leg = LegView(self.s.target, serial_urdf(self.s.design), "/decart_s", position=SERIAL_OFFSET_M)
-        except Exception as exc:  # a converter being written may still refuse a design
+        except DecartError as exc:  # the converter refuses this design, and says why
             self.note.content = f"Warning: DecARt-S could not be built: {exc}"
             self.serial_leg = None
             return
