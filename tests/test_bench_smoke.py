@@ -1,0 +1,42 @@
+"""The benchmarks run (tiny sizes) and end with one JSON line: they must not rot between releases.
+
+No timing is asserted; the figures only have to be there and finite.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+
+from tests.conftest import REPO
+
+
+def _last_json(args: list[str], timeout_s: float = 240) -> dict:
+    out = subprocess.run(
+        [sys.executable, *args], cwd=REPO, capture_output=True, text=True, timeout=timeout_s, check=True
+    ).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "args,keys",
+    [
+        (["bench/ik_bench.py", "--n", "20000", "--sample", "5"], ["batch_poses_per_s", "ratio_dls_over_single"]),
+        (["bench/rods_bench.py", "--n", "2000", "--sample", "5", "--repeat", "1"], ["n_poses"]),
+        (["bench/ui_latency.py", "--n", "30"], ["p95_ms", "speedup_p95_vs_stock"]),
+        (["bench/fast_bench.py", "--repeat", "1"], ["legs"]),
+    ],
+    ids=["ik", "rods", "ui", "fast"],
+)
+def test_benchmark_runs_and_prints_its_json_figures(args, keys):
+    figures = _last_json(args)
+    for k in keys:
+        assert k in figures
+        v = figures[k]
+        if isinstance(v, float):
+            assert math.isfinite(v) and v > 0
