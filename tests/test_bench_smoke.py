@@ -40,3 +40,11 @@ def test_benchmark_runs_and_prints_its_json_figures(args, keys):
         v = figures[k]
         if isinstance(v, float):
             assert math.isfinite(v) and v > 0
+
+
+@pytest.mark.slow
+def test_fast_table_writes_its_table_and_chart(tmp_path):
+    figures = _last_json(["bench/fast_table.py", "--out", str(tmp_path)])
+    assert (tmp_path / "fast_table.md").read_text().count("| DecARt") >= 2
+    assert (tmp_path / "fast_table.png").stat().st_size > 1000
+    assert figures
