@@ -350,17 +350,24 @@ def inverse_kinematics(
     return IKResult(q=q, reachable=reachable, form=form)
 
 
-def _unreachable_error(design, p, rpy, core, reachable) -> UnreachableTarget:
+def first_unreachable(p: np.ndarray, rpy: np.ndarray, reachable: np.ndarray, label: str = "target"):
+    """(batch index, count, text) of the first unreachable target of a batch, for error messages."""
     bad = ~reachable
     count = int(np.count_nonzero(bad))
-    lo, hi = _limits(design)
     idx = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
     pt, rt = p[idx], rpy[idx]
     where = f" (batch index {idx}, {count} unreachable in all)" if idx else ""
-    target = (
-        f"target x={pt[0]:.4f} y={pt[1]:.4f} z={pt[2]:.4f} m, "
+    text = (
+        f"{label} x={pt[0]:.4f} y={pt[1]:.4f} z={pt[2]:.4f} m, "
         f"roll={rt[0]:.4f} pitch={rt[1]:.4f} yaw={rt[2]:.4f} rad{where}"
     )
+    return idx, count, text
+
+
+def _unreachable_error(design, p, rpy, core, reachable) -> UnreachableTarget:
+    lo, hi = _limits(design)
+    idx, count, target = first_unreachable(p, rpy, reachable)
+    pt, rt = p[idx], rpy[idx]
     js, reach_ok, la = core(design, *(float(v) for v in pt), *(float(v) for v in rt), _MATH)
     qi = np.array(js, dtype=float)
     shortest, longest = design.ankle_reach_m

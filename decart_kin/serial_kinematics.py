@@ -44,7 +44,7 @@ import numpy as np
 
 from .design import Design
 from .errors import DecartError, InvalidInput, UnreachableTarget
-from .kinematics import FKResult, _as_batch, rotation_rpy, rpy_from_rotation
+from .kinematics import FKResult, _as_batch, first_unreachable, rotation_rpy, rpy_from_rotation
 
 _LIMIT_TOL = 1e-12  #: [rad] slack on joint limits for rounding
 _REACH_TOL = 1e-12  #: slack on the cosine arguments (stretched knee, exact targets)
@@ -324,15 +324,7 @@ def serial_ik(design: Design, position_m, rpy_rad=None) -> np.ndarray:
 
 
 def _error(g: SerialGeometry, p, rpy, q, d, why, good) -> UnreachableTarget:
-    bad = ~good
-    count = int(np.count_nonzero(bad))
-    idx = tuple(int(i) for i in np.argwhere(bad)[0]) if bad.ndim else ()
-    pt, rt = p[idx], rpy[idx]
-    where = f" (batch index {idx}, {count} unreachable in all)" if idx else ""
-    target = (
-        f"DecARt-S target x={pt[0]:.4f} y={pt[1]:.4f} z={pt[2]:.4f} m, "
-        f"roll={rt[0]:.4f} pitch={rt[1]:.4f} yaw={rt[2]:.4f} rad{where}"
-    )
+    idx, count, target = first_unreachable(p, rpy, good, label="DecARt-S target")
     shortest, longest = g.ankle_reach_m
     w = int(why[idx])
     if w == 1:
