@@ -6,7 +6,6 @@ import argparse
 import json
 import math
 import sys
-from pathlib import Path
 from typing import Any
 
 from ..design import Design, default_design, load
@@ -35,8 +34,3 @@ def print_json(obj: Any) -> None:
     json.dump(obj, sys.stdout, indent=2, allow_nan=False)
     sys.stdout.write("\n")
 
-
-def repo_urdf_dir() -> Path | None:
-    """The checkout's ``urdf/`` folder when running from a source tree, else None."""
-    here = Path(__file__).resolve().parents[2] / "urdf"
-    return here if here.is_dir() else None
