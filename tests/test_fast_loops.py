@@ -171,13 +171,14 @@ def test_free_fall_keeps_the_loops_closed_and_the_energy(springs):
     def energy(q, v):
         M = pin.crba(m, d, q, pin.Convention.WORLD)
         return 0.5 * v @ M @ v + pin.computePotentialEnergy(m, d, q) + sum(
-            0.5 * k * (q[iq] - rest) ** 2 for iq, _, k, rest in c.springs)
+            0.5 * k * (q[iq] - rest) ** 2 for iq, _, k, rest, _ in c.springs)
 
     q, v = g.q_start.copy(), np.zeros(m.nv)
-    e0, worst_e, worst_r = energy(q, v), 0.0, 0.0
+    e0, worst_e, worst_r, lost = energy(q, v), 0.0, 0.0, 0.0
     for _ in range(300):
         q, v, _, _ = constrained_step(c, q, v, np.zeros(m.nv), 1e-3)
-        worst_e = max(worst_e, abs(energy(q, v) - e0))
+        lost += sum(cd * v[iv] ** 2 for _, iv, _, _, cd in c.springs) * 1e-3  # spring damping's work
+        worst_e = max(worst_e, abs(energy(q, v) + lost - e0))
         worst_r = max(worst_r, loop_residual(leg, d, q))
     assert np.abs(v).max() > 1.0  # it really fell
     assert worst_r < 1e-4
@@ -214,11 +215,13 @@ def test_cassie_cli_json(capsys):
 
 @needs_cassie
 def test_cassie_cli_compliant_reports_the_springs(capsys):
-    rc = main(["fast", *ARGS, "--json", "--param", "springs=compliant", "--param", "t_max_s=0.4",
-               "--param", "resolution_s=0.01"])
+    rc = main(["fast", *ARGS, "--json", "--param", "springs=compliant", "--param", "resolution_s=0.01"])
     d = json.loads(capsys.readouterr().out)
-    assert rc in (0, 1)  # a result either way; docs/fast.md says why compliant does not pass
+    assert rc == 0 and d["status"] == "ok"
+    assert 0.309 < d["fast_s"] < 1.0  # slower than rigid (0.309 s): the springs lag at lift-off
     assert d["model"]["spring_joints"] == {"left-shin": 1500.0, "left-heel-spring": 1250.0}
+    assert d["model"]["controller_model"] == "rigid_twin_motor_side"
+    assert d["model"]["start_rest_residual_nm"] < 1e-8
     assert d["model"]["locked_joints"] == [] and d["constraints"] == 2
     assert d["max_loop_residual_m"] is not None
 

@@ -45,14 +45,17 @@ def test_uploaded_urdf_gives_the_cli_result(client, tmp_path):
 
 
 @pytest.mark.skipif(not CASSIE.is_file(), reason="../shared/peers/cassie absent")
-def test_uploaded_cassie_mjcf_with_its_loops(client):
+@pytest.mark.parametrize("springs", ["rigid", "compliant"])
+def test_uploaded_cassie_mjcf_with_its_loops(client, springs):
     model = {"filename": "cassie_fixed.xml", "content": CASSIE.read_text(), "foot_frame": "left-foot",
              "hip_pitch_joint": "left-hip-pitch", "knee_joint": "left-knee",
              "leg_joints": ["left-hip-roll", "left-hip-yaw", "left-hip-pitch", "left-knee", "left-shin",
                             "left-tarsus", "left-foot"]}
-    body = _done(client, client.post("/api/fast", json={"model": model, "params": {"resolution_s": 0.01}}))
+    params = {"resolution_s": 0.01, "springs": springs}
+    body = _done(client, client.post("/api/fast", json={"model": model, "params": params}))
     assert body["constraints"] == 2 and 0 < body["max_loop_residual_m"] < 2e-4
-    assert len(body["actuated_joints"]) == 5 and body["fast_s"] > 0.2
+    assert len(body["actuated_joints"]) == 5 and body["fast_s"] > 0.2 and body["status"] == "ok"
+    assert body["model"]["springs"] == springs
 
 
 @pytest.mark.parametrize("over, text, match", [

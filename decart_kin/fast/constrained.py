@@ -4,7 +4,7 @@ Equations of motion with the loop constraints (``J_c``, ``γ_c`` of :mod:`~decar
 
     M a + h - τ_spring = τ + J_cᵀ λ,        τ_i = 0 for a passive joint i,
 
-``λ`` the loop forces [N] and ``τ_spring = -K (q - q_rest)`` the springs of ``springs=compliant``
+``λ`` the loop forces [N] and ``τ_spring = -K (q - q_rest) - C q̇`` the springs of ``springs=compliant``
 (taken implicitly, at the end of each step: :meth:`LoopTaskSpaceQP.dynamics`).
 
 **Controller** (one QP per step; decision variables ``x = (a, λ)``): the cost is the plain controller's
@@ -37,6 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from .controller import BIG, QPProblem, QPSolution, TaskSpaceQP
+from .equilibrium import spring_index, spring_torque
 from .geometry import SwingGeometry
 from .leg import LegSpec
 from .loops import loop_residual, loop_terms
@@ -64,10 +65,7 @@ class LoopTaskSpaceQP(TaskSpaceQP):
         self.pas_idx = np.nonzero(~self.act)[0]
         self.act_idx = np.nonzero(self.act)[0]
         self.tau_max = np.where(self.act, self.tau_max, BIG)
-        names = list(m.names)
-        rest = dict(leg.spring_rest)
-        self.springs = [(m.joints[names.index(jn)].idx_q, m.joints[names.index(jn)].idx_v, k, rest.get(jn, 0.0))
-                        for jn, k in leg.stiffness]
+        self.springs = spring_index(leg)  # (idx_q, idx_v, k, rest, c) of the free springs
         q_r = leg.neutral_q if q_rank is None else q_rank
         _, Jc, _ = loop_terms(leg, self.data, q_r)
         sv = np.linalg.svd(Jc, compute_uv=False) if Jc.size else np.zeros(0)
@@ -82,19 +80,16 @@ class LoopTaskSpaceQP(TaskSpaceQP):
                                   for box in (True, False))
         self._cinit = [False, False]
 
-    def spring_torque(self, q: np.ndarray) -> np.ndarray:
-        """τ_spring = -K (q - q_rest) (nv,) [N·m] of the free spring joints (zero with ``springs=rigid``)."""
-        tau = np.zeros(self.nv)
-        for iq, iv, k, rest in self.springs:
-            tau[iv] = -k * (q[iq] - rest)
-        return tau
+    def spring_torque(self, q: np.ndarray, v: np.ndarray | None = None) -> np.ndarray:
+        """τ_spring = -K (q - q_rest) - C q̇ (nv,) [N·m] of the free spring joints (zero with ``springs=rigid``)."""
+        return spring_torque(self.leg, q, v)
 
     def dynamics(self, q: np.ndarray, v: np.ndarray, dt: float, M: np.ndarray | None = None,
                  h: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(M_eff, h_eff) of ``M_eff a + h_eff = τ + J_cᵀ λ`` over a step ``dt`` with implicit springs.
 
-        The spring torque is taken at the end of the step, ``-K (q + dt (v + a dt) - rest)``, so
-        ``M_eff = M + dt² K`` and ``h_eff = h + K (q - rest) + dt K v``: unconditionally stable for
+        The spring torque is taken at the end of the step, ``-K (q + dt (v + a dt) - rest) - C (v + a dt)``,
+        so ``M_eff = M + dt² K + dt C`` and ``h_eff = h + K (q - rest) + dt K v + C v``: unconditionally stable for
         Cassie's stiff, light heel spring (ω ≈ 2500 rad/s, beyond explicit 1 ms steps). Without
         springs, (M, h). ``M``, ``h`` (``crba``, ``nle`` at (q, v)) may be passed when computed.
         """
@@ -109,9 +104,9 @@ class LoopTaskSpaceQP(TaskSpaceQP):
             return M, h
         M = np.array(M, dtype=float)
         h = np.array(h, dtype=float)
-        for iq, iv, k, rest in self.springs:
-            M[iv, iv] += dt * dt * k
-            h[iv] += k * (q[iq] - rest) + dt * k * v[iv]
+        for iq, iv, k, rest, c in self.springs:
+            M[iv, iv] += dt * dt * k + dt * c
+            h[iv] += k * (q[iq] - rest) + dt * k * v[iv] + c * v[iv]
         return M, h
 
     def constraint_rows(self, q: np.ndarray, v: np.ndarray):

@@ -19,6 +19,10 @@ that is an error naming the joint and the angle it would need.
 Legs with closed loops (Cassie): "neutral" is the file's reference pose (loops closed); every pose
 here keeps the loops closed by moving the passive joints (:func:`~decart_kin.fast.loops.close_loops`),
 and a knee value whose loops cannot close within the joint ranges is outside the usable knee range.
+A leg with free springs (``springs=compliant``) starts and ends at rest: the static equilibrium under
+gravity with the foot on its point (:func:`~decart_kin.fast.equilibrium.static_equilibrium`), so the
+springs carry their load at t = 0 instead of sagging and ringing (under ``flat`` the foot then turns by
+the springs' sag, a few mrad).
 """
 
 from __future__ import annotations
@@ -29,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInput
+from .equilibrium import static_equilibrium
 from .leg import LegSpec, joint_axis_world
 from .loops import close_loops, loop_terms, passive_v
 from .params import FastParams
@@ -93,6 +98,15 @@ def _golden_max(f, lo: float, hi: float, iters: int = 60) -> float:
             d = a + g * (b - a)
             fd = f(d)
     return (a + b) / 2
+
+
+def _at_rest(leg: LegSpec, q: np.ndarray, target: np.ndarray, where: str) -> np.ndarray:
+    """The static equilibrium of a leg with free springs near ``q``, the foot at ``target``."""
+    q_eq = static_equilibrium(leg, q, target)
+    if q_eq is None:
+        raise InvalidInput(f"the springs of {leg.name} find no static equilibrium under gravity at the {where} "
+                           f"pose; choices: springs=rigid")
+    return q_eq
 
 
 def swing_geometry(leg: LegSpec, params: FastParams | None = None) -> SwingGeometry:
@@ -308,6 +322,9 @@ def swing_geometry(leg: LegSpec, params: FastParams | None = None) -> SwingGeome
     flat = params.start_foot == "flat"
     if flat:
         q_start, q_end = flatten(q_start, p_start, "start"), flatten(q_end, p_end, "end")
+    if leg.stiffness:  # free springs: start and end at rest under gravity, the foot on its point
+        q_start, q_end = (_at_rest(leg, q, p, where) for q, p, where in
+                          ((q_start, p_start, "start"), (q_end, p_end, "end")))
     for arr in (p_start, p_end, q_start, q_end):
         arr.setflags(write=False)
     return SwingGeometry(

@@ -81,6 +81,9 @@ class LegSpec:
         passive: joints without a motor (zero torque; driven through the loops or springs).
         stiffness: free spring joints and their stiffness [N·m/rad] (torque -k (q - rest)).
         spring_rest: their rest angles (MJCF ``springref``) [rad].
+        spring_damping: their damping [N·m·s/rad] (MJCF ``damping``; torque -c q̇).
+        rigid_twin: the same leg with its springs locked (``springs=compliant`` only): the model of the
+            motor-side controller (:mod:`~decart_kin.fast.compliant`).
         q_neutral: the leg's neutral configuration (nq,); None: ``pinocchio.neutral``. For a loop model,
             the file's reference pose (loops closed).
         springs: ``rigid`` or ``compliant`` for a leg whose file has spring joints, else None.
@@ -100,12 +103,14 @@ class LegSpec:
     passive: frozenset[str] = frozenset()
     stiffness: tuple[tuple[str, float], ...] = ()
     spring_rest: tuple[tuple[str, float], ...] = ()
+    spring_damping: tuple[tuple[str, float], ...] = ()
     q_neutral: np.ndarray | None = None
     springs: str | None = None
     locked_joints: tuple[str, ...] = ()
     limit_source: Literal["model", "actuator"] = "model"
     gears: tuple[tuple[str, float], ...] = ()
     design: Any = field(default=None, repr=False)
+    rigid_twin: LegSpec | None = field(default=None, repr=False)
     foot_frame_id: int = field(init=False)
     hip_pitch_id: int = field(init=False)
     knee_id: int = field(init=False)

@@ -8,7 +8,8 @@
   joint (Cassie's achilles rod (a ball joint), foot crank, plantar rod). They are *passive* unless an
   ``<actuator>`` drives them. Every other joint (the other leg, a loop outside the leg) is locked at the
   file's pose and its loops are dropped. Spring joints (``stiffness`` > 0) are locked at ``springref``
-  with ``springs=rigid`` and free with their stiffness with ``springs=compliant``.
+  with ``springs=rigid`` and free with their stiffness and damping with ``springs=compliant`` (then the
+  leg also carries its ``rigid_twin``, the springs-locked leg the motor-side controller uses).
 * **Leg-only model**: built here joint by joint (``buildReducedModel`` refuses this model in
   Pinocchio 4.1: "The index of the parent joint is not valid."); locked bodies are merged into their
   nearest free ancestor at the locked pose; armature is kept; the loop anchors become OP frames.
@@ -197,14 +198,18 @@ def leg_from_mjcf(path: Path, text: str, foot_frame: str, hip_pitch_joint: str, 
         alt = [k[iq] for k in keyframes if lo_q[iq] <= k[iq] <= hi_q[iq]]
         q_neutral[iq] = alt[0] if alt else min(max(q_neutral[iq], lo_q[iq]), hi_q[iq])
     free_springs = tuple((jn, k) for jn, k in stiff.items() if jn in model.names and springs == "compliant")
+    twin = None
+    if free_springs:  # the motor-side controller's model: the same leg with the springs locked
+        twin = leg_from_mjcf(path, text, foot_frame, hip_pitch_joint, leg_joints, knee_joint, springs="rigid")
     leg = LegSpec(
         model, foot_frame, hip_pitch_joint, knee, name=path.stem, source=str(path),
         loops=tuple(LoopConstraint(f"{names[c.joint1_id]}~{names[c.joint2_id]}", fa, fb)
                     for (_, c), (fa, fb) in zip(loops, anchors, strict=True)),
         passive=frozenset(passive), stiffness=free_springs,
-        spring_rest=tuple((jn, springref[jn]) for jn, _ in free_springs), q_neutral=q_neutral,
+        spring_rest=tuple((jn, springref[jn]) for jn, _ in free_springs),
+        spring_damping=tuple((jn, float(sj[jn].damping[0])) for jn, _ in free_springs), q_neutral=q_neutral,
         springs=springs if stiff else None, locked_joints=tuple(locked_springs), limit_source="actuator",
-        gears=tuple(gears),
+        gears=tuple(gears), rigid_twin=twin,
     )
     check_mass_matrix(model, q_neutral, leg.joint_names, name)
     return leg

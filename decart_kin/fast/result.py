@@ -99,6 +99,10 @@ class ModelInfo:
         spring_joints: the joints with a spring (MJCF stiffness) and their stiffness [N·m/rad].
         locked_joints: joints locked in addition to the other legs' (rigid springs).
         actuator_limits: the limits used for each actuated joint.
+        controller_model: ``leg`` (the QP on the leg's own model) or ``rigid_twin_motor_side``
+            (``springs=compliant``: the QP on the springs-locked twin, fed the motor-side state).
+        start_rest_residual_nm: with free springs, the largest torque the passive joints would need to
+            hold the start pose at rest (0: the start is the static equilibrium); None otherwise.
     """
 
     name: str
@@ -120,6 +124,8 @@ class ModelInfo:
     spring_joints: tuple[tuple[str, float], ...] = ()
     locked_joints: tuple[str, ...] = ()
     actuator_limits: tuple[ActuatorLimit, ...] = ()
+    controller_model: str = "leg"
+    start_rest_residual_nm: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form (the keys of the former dict plus start_foot, foot_flat and the loop keys)."""
@@ -133,6 +139,7 @@ class ModelInfo:
             "springs": self.springs, "spring_joints": {k: v for k, v in self.spring_joints},
             "locked_joints": list(self.locked_joints),
             "actuator_limits": [a.to_dict() for a in self.actuator_limits],
+            "controller_model": self.controller_model, "start_rest_residual_nm": self.start_rest_residual_nm,
         }
 
 

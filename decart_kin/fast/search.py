@@ -15,6 +15,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..errors import InvalidInput, InvalidModelFile
+from .equilibrium import static_state
 from .geometry import SwingGeometry, swing_geometry
 from .leg import LegSpec, leg_for_design, leg_from_urdf
 from .params import FastParams, StartFoot
@@ -240,6 +241,8 @@ def model_info(leg: LegSpec, geom: SwingGeometry, params: FastParams) -> ModelIn
         actuated_joints=leg.actuated_joints, constraints=len(leg.loops), springs=leg.springs,
         spring_joints=leg.spring_joints, locked_joints=leg.locked_joints,
         actuator_limits=leg.actuator_limits(),
+        controller_model="rigid_twin_motor_side" if leg.rigid_twin is not None else "leg",
+        start_rest_residual_nm=static_state(leg, geom.q_start).passive_residual_nm if leg.stiffness else None,
     )
 
 
@@ -273,7 +276,11 @@ def fast_for_urdf(path: str | Path, foot_frame: str, hip_pitch_joint: str, leg_j
 
 
 def default_runner(leg: LegSpec):
-    """The trial-runner class for ``leg``: the constrained runner for loops or passive joints, else the plain one."""
+    """The trial-runner class for ``leg``: compliant (free springs), constrained (loops or passive joints) or plain."""
+    if leg.rigid_twin is not None:
+        from .compliant import CompliantTrialRunner
+
+        return CompliantTrialRunner
     if leg.loops or not all(leg.actuated_v):
         try:
             from .constrained import LoopTrialRunner
