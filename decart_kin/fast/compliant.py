@@ -29,7 +29,7 @@ import numpy as np
 from ..errors import InvalidInput
 from .constrained import LoopTaskSpaceQP, LoopTrialRunner, constrained_step
 from .controller import QPProblem, QPSolution
-from .geometry import SwingGeometry
+from .geometry import SwingGeometry, geometry_for
 from .leg_spec import LegSpec
 from .loops import close_loops, loop_residual, loop_terms, passive_v
 from .params import FastParams
@@ -118,8 +118,6 @@ class CompliantTrialRunner(LoopTrialRunner):
         """Set up from the arguments (``leg.rigid_twin`` must be set)."""
         if leg.rigid_twin is None:
             raise ValueError("CompliantTrialRunner needs a leg with free springs and its rigid_twin")
-        from .search import geometry_for
-
         self.twin_geometry = geometry_for(leg.rigid_twin, params)
         super().__init__(leg, geometry, params)
 

@@ -27,6 +27,7 @@ the springs' sag, a few mrad).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -36,7 +37,7 @@ from ..errors import InvalidInput
 from .equilibrium import static_equilibrium
 from .leg import LegSpec, joint_axis_world
 from .loops import close_loops, loop_terms, passive_v
-from .params import FastParams
+from .params import FastParams, StartFoot
 
 
 @dataclass(frozen=True)
@@ -98,6 +99,16 @@ def _golden_max(f, lo: float, hi: float, iters: int = 60) -> float:
             d = a + g * (b - a)
             fd = f(d)
     return (a + b) / 2
+
+
+@functools.lru_cache(maxsize=64)
+def _geometry_cached(leg: LegSpec, length_factor: float, tilt_deg: float, start_foot: StartFoot) -> SwingGeometry:
+    return swing_geometry(leg, FastParams(length_factor=length_factor, tilt_deg=tilt_deg, start_foot=start_foot))
+
+
+def geometry_for(leg: LegSpec, params: FastParams) -> SwingGeometry:
+    """The swing geometry of ``leg`` under ``params`` (cached per leg object and geometry parameters)."""
+    return _geometry_cached(leg, params.length_factor, params.tilt_deg, params.start_foot)
 
 
 def _at_rest(leg: LegSpec, q: np.ndarray, target: np.ndarray, where: str) -> np.ndarray:

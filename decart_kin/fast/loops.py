@@ -69,7 +69,7 @@ def passive_v(leg: LegSpec) -> np.ndarray:
     return np.array([i for i, a in enumerate(leg.actuated_v) if not a], dtype=int)
 
 
-def close_loops(leg: LegSpec, data, q: np.ndarray, free_v: Sequence[int] | None = None,
+def close_loops(leg: LegSpec, data, q: np.ndarray, free_v: Sequence[int] | np.ndarray | None = None,
                 tol_m: float = 1e-10, iters: int = 40) -> np.ndarray | None:
     """``q`` with its free coordinates moved so every loop closes, or None.
 

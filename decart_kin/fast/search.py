@@ -8,7 +8,6 @@ Bisection assumes pass/fail is monotone in T; ``scan`` checks that densely (docs
 
 from __future__ import annotations
 
-import functools
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -16,25 +15,15 @@ from pathlib import Path
 
 from ..errors import InvalidInput, InvalidModelFile
 from .equilibrium import static_state
-from .geometry import SwingGeometry, swing_geometry
+from .geometry import SwingGeometry, geometry_for
 from .leg import LegSpec, leg_for_design, leg_from_urdf
-from .params import FastParams, StartFoot
+from .params import FastParams
 from .result import FastResult, FastStatus, Limiting, ModelInfo, Trajectory
 from .simulate import TrialResult, TrialRunner, check_cancel
 
 Progress = Callable[[float, str], None]
 #: Most joint vectors kept in :attr:`FastResult.trajectory` (the JSON stays small).
 MAX_TRAJECTORY_SAMPLES = 101
-
-
-@functools.lru_cache(maxsize=64)
-def _geometry_cached(leg: LegSpec, length_factor: float, tilt_deg: float, start_foot: StartFoot) -> SwingGeometry:
-    return swing_geometry(leg, FastParams(length_factor=length_factor, tilt_deg=tilt_deg, start_foot=start_foot))
-
-
-def geometry_for(leg: LegSpec, params: FastParams) -> SwingGeometry:
-    """The swing geometry of ``leg`` under ``params`` (cached per leg object and geometry parameters)."""
-    return _geometry_cached(leg, params.length_factor, params.tilt_deg, params.start_foot)
 
 
 def q_joint_names(model) -> tuple[str, ...]:
