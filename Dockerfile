@@ -1,5 +1,6 @@
-# The DecARt explorer: `docker build -t decart . && docker run --rm -p 8000:8000 -p 8001:8001 decart`
-# then open http://localhost:8000/ (the page on 8000 embeds the 3D scene served on 8001).
+# The DecARt explorer: `docker build -t decart . && docker run --rm -p 127.0.0.1:8000:8000 decart`
+# then open the address it prints (the page, the API and the 3D scene's relayed websocket are all on 8000;
+# viser itself listens inside the container on 127.0.0.1, on a port browsers refuse to open).
 FROM python:3.11-slim
 
 ENV PYTHONDONTWRITEBYTECODE=1 PYTHONUNBUFFERED=1 PIP_NO_CACHE_DIR=1
@@ -11,6 +12,6 @@ COPY urdf ./urdf
 RUN pip install . && useradd --create-home decart
 USER decart
 
-EXPOSE 8000 8001
+EXPOSE 8000
 # 0.0.0.0 inside the container only; publish the ports to 127.0.0.1 on the host to keep it private.
-CMD ["decart", "serve", "--host", "0.0.0.0", "--port", "8000", "--viser-port", "8001"]
+CMD ["decart", "serve", "--host", "0.0.0.0", "--port", "8000"]

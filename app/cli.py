@@ -8,10 +8,10 @@ serve ...`` runs it without an installed entry point.
 from __future__ import annotations
 
 import argparse
-import errno
-import socket
 import sys
 from typing import Any
+
+from .viser_port import BROWSER_BLOCKED_PORTS, ViserPortError, bind_problem, candidate_ports, no_free_port_message
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,7 +23,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--viser-port",
         type=int,
         default=None,
-        help="port of the 3D scene's websocket (default: --port + 1; the next free one if taken)",
+        help="loopback port of viser, the 3D scene's own server: one of the ports browsers refuse to open "
+        "(default: the first free of 6665-6669, 6679, 6697, ...); browsers reach the scene only through "
+        "this server's /viser relay",
     )
     p.add_argument("--log-level", default="warning", help="uvicorn log level (default warning)")
     p.add_argument(
@@ -43,23 +45,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _port_free(host: str, port: int) -> str | None:
-    """None if ``host:port`` can be bound, else the reason."""
-    with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        try:
-            s.bind((host, port))
-        except OSError as exc:
-            return "it is already in use" if exc.errno == errno.EADDRINUSE else (exc.strerror or str(exc))
-    return None
-
-
 def run(args: argparse.Namespace) -> int:
     """Start the explorer; returns the exit status (2 for a bad or busy port)."""
     if not (0 < args.port < 65536):
         print(f"decart serve: error: --port {args.port} is not a port number (1-65535)", file=sys.stderr)
         return 2
-    why = _port_free(args.host, args.port)
+    if args.port in BROWSER_BLOCKED_PORTS:
+        print(f"decart serve: error: --port {args.port} is a port browsers refuse to open (kept for viser's "
+              "own loopback port); choose another, e.g. 8000", file=sys.stderr)
+        return 2
+    why = bind_problem(args.port, args.host)
     if why is not None:
         print(
             f"decart serve: error: cannot listen on {args.host}:{args.port}: {why}. "
@@ -67,7 +62,17 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 2
-    viser_port = args.viser_port or args.port + 1
+    try:
+        candidates = candidate_ports(args.viser_port)
+    except ViserPortError as exc:
+        print(f"decart serve: error: {exc}", file=sys.stderr)
+        return 2
+    if all(bind_problem(p) is not None for p in candidates):
+        why = bind_problem(candidates[0]) if len(candidates) == 1 else None
+        msg = (f"cannot use --viser-port {candidates[0]} on 127.0.0.1: {why}" if why
+               else no_free_port_message(candidates))
+        print(f"decart serve: error: {msg}", file=sys.stderr)
+        return 2
 
     import uvicorn
 
@@ -77,19 +82,15 @@ def run(args: argparse.Namespace) -> int:
     access, url = serve_access(args.host, args.port, args.allow_host, args.token)
 
     def _announce(app: Any) -> None:  # called once viser runs: its real port is known
-        port = app.state.explorer.viser_port
-        note = "" if port == viser_port else f" (port {viser_port} was taken)"
-        print(
-            f"DecARt explorer: open {url}   (3D scene on 127.0.0.1:{port}{note}, relayed at /viser; "
-            f"API docs at /docs; Ctrl-C stops)",
-            flush=True,
-        )
+        # viser's own port is no address to open (browsers refuse it): only the explorer's address is printed
+        print(f"DecARt explorer: open {url}   (API docs at /docs; Ctrl-C stops)", flush=True)
 
     if access.public:
         print(f"decart serve: reachable from the network on {args.host}; every request needs the token "
               "(it is in the address below; API clients: 'Authorization: Bearer <token>')", flush=True)
-    # viser stays on loopback: browsers reach it through the app's relay, behind the Host/Origin/token checks
-    app = create_app(viser_host="127.0.0.1", viser_port=viser_port, on_started=_announce, access=access)
+    # viser stays on loopback, on a port browsers refuse: they reach it through the app's relay, behind the
+    # Host/Origin/token checks
+    app = create_app(viser_host="127.0.0.1", viser_port=args.viser_port, on_started=_announce, access=access)
 
     uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level, workers=1)
     return 0

@@ -1,8 +1,9 @@
 """The FastAPI app: REST API under ``/api``, OpenAPI at ``/docs``, the landing page at ``/``.
 
-The viser server (the 3D explorer) is started and stopped in the app's lifespan;
-the landing page embeds it in a full-window iframe on viser's port (read from
-``GET /api/health``). Run with a single uvicorn worker: the scene lives in this process.
+The viser server (the 3D explorer) is started and stopped in the app's lifespan, on loopback and on a
+port browsers refuse to open (:mod:`app.viser_port`); the landing page embeds the app's own copy of
+viser's client (``/viser/``), whose websocket the app relays (:mod:`app.viser_relay`) behind the access
+checks (:mod:`app.security`). Run with a single uvicorn worker: the scene lives in this process.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from .api.errors import install as install_errors
 from .limits import MAX_BODY_BYTES, BodyLimit
 from .security import AccessGuard, AccessPolicy
 from .state import ExplorerState
+from .viser_port import candidate_ports
 from .viser_relay import router as viser_router
 
 STATIC_DIR = Path(__file__).resolve().parent / "static"
@@ -33,7 +35,7 @@ def create_app(
     *,
     scene: bool = True,
     viser_host: str = "127.0.0.1",
-    viser_port: int = 8080,
+    viser_port: int | None = None,
     state: ExplorerState | None = None,
     on_started: Callable[[FastAPI], None] | None = None,
     access: AccessPolicy | None = None,
@@ -41,9 +43,19 @@ def create_app(
     """The explorer app; ``scene=False`` serves only the REST API (tests); ``on_started`` runs once viser is up.
 
     ``access`` says which Host names, Origins and token the app accepts (default: a loopback server's,
-    :meth:`AccessPolicy.for_bind` of ``127.0.0.1``). Keep ``viser_host`` on loopback: browsers reach the
-    scene through the app's relay (``/viser``), which the access checks cover.
+    :meth:`AccessPolicy.for_bind` of ``127.0.0.1``). viser listens on ``viser_host`` (loopback only) and
+    ``viser_port`` (None: the first free port of :data:`app.viser_port.BROWSER_BLOCKED_PORTS`; a given
+    port must be one of them): browsers reach the scene only through the app's relay (``/viser``), which the
+    access checks cover.
+
+    Raises:
+        ViserPortError: ``viser_port`` is not a port browsers refuse to open.
+        ValueError: ``viser_host`` is not ``127.0.0.1``.
     """
+    if viser_host != "127.0.0.1":
+        raise ValueError(f"viser_host {viser_host!r}: viser has no access checks of its own and must listen on "
+                         "127.0.0.1 only (the relay at /viser serves it to the network)")
+    candidate_ports(viser_port)  # refuse a port browsers would open before anything starts
     explorer_state = state or ExplorerState()
 
     @asynccontextmanager

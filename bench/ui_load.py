@@ -12,7 +12,8 @@ screenshot waits for a frame, 0.05–0.5 s here: that is the resolution).
 Baseline, in the same run, loads interleaved with the others: with
 ``--baseline-rev REV`` the explorer of that git revision (checked out into a temp
 worktree, served beside this one; its page is the bare viser port, as it was),
-else this server's bare viser port (viser's stock client, same scene). Last line: one JSON object.
+else this server's bare viser port (viser's stock client, same scene; browsers refuse that port, so the
+baseline's chromium is started with ``--explicitly-allowed-ports`` for it). Last line: one JSON object.
 
     python bench/ui_load.py [--runs 5] [--baseline-rev 7f73af9]
 """
@@ -59,12 +60,16 @@ def dark_pixels(png: bytes) -> int:
 
 
 @contextlib.contextmanager
-def serve(root: Path) -> Iterator[dict]:
-    """``decart serve`` of the checkout at ``root`` on free ports; yields its health (with ``base``)."""
-    port, viser_port = _free_port(), _free_port()
+def serve(root: Path, old: bool = False) -> Iterator[dict]:
+    """``decart serve`` of the checkout at ``root`` on a free port; yields its health (with ``base``).
+
+    This tree picks viser's port itself (one browsers refuse); an ``old`` tree gets a free ordinary one.
+    """
+    port = _free_port()
     env = dict(os.environ, PYTHONPATH=str(root))
+    viser = ["--viser-port", str(_free_port())] if old else []
     proc = subprocess.Popen([sys.executable, "-m", "decart_kin.cli", "serve", "--host", "127.0.0.1", "--port",
-                             str(port), "--viser-port", str(viser_port)], cwd=root, env=env,
+                             str(port), *viser], cwd=root, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
     base = f"http://127.0.0.1:{port}"
     try:
@@ -98,10 +103,14 @@ def checkout(rev: str) -> Iterator[Path]:
         subprocess.run(["git", "worktree", "remove", "--force", str(tmp)], cwd=REPO, check=False)
 
 
-def time_to_leg(p, url: str, dark: int, timeout_s: float) -> float:
-    """Seconds from navigation to the first screenshot with ``dark`` dark scene pixels (a fresh profile)."""
+def time_to_leg(p, url: str, dark: int, timeout_s: float, allow_port: int | None = None) -> float:
+    """Seconds from navigation to the first screenshot with ``dark`` dark scene pixels (a fresh profile).
+
+    ``allow_port``: a browser-refused port this chromium may open (the bare viser port of this tree).
+    """
+    args = ARGS + ([f"--explicitly-allowed-ports={allow_port}"] if allow_port else [])
     with tempfile.TemporaryDirectory() as prof:
-        ctx = p.chromium.launch_persistent_context(prof, executable_path=CHROMIUM, headless=True, args=ARGS,
+        ctx = p.chromium.launch_persistent_context(prof, executable_path=CHROMIUM, headless=True, args=args,
                                                    viewport=VIEWPORT)
         try:
             page = ctx.new_page()
@@ -134,16 +143,19 @@ def main() -> int:
     with contextlib.ExitStack() as stack:
         now = stack.enter_context(serve(REPO))
         pages = {"explorer": now["base"] + "/viser/"}
+        allow: int | None = None
         if args.baseline_rev:
-            old = stack.enter_context(serve(stack.enter_context(checkout(args.baseline_rev))))
+            old = stack.enter_context(serve(stack.enter_context(checkout(args.baseline_rev)), old=True))
             pages["baseline"] = f"http://127.0.0.1:{old['viser_port']}/"
         else:
-            pages["baseline"] = f"http://127.0.0.1:{now['viser_port']}/"
+            allow = now["viser_port"]
+            pages["baseline"] = f"http://127.0.0.1:{allow}/"
         times: dict[str, list[float]] = {k: [] for k in pages}
         with sync_playwright() as p:
             for _ in range(args.runs):  # interleaved, so a busy moment hits both pages alike
                 for k, url in pages.items():
-                    times[k].append(time_to_leg(p, url, args.dark_pixels, args.timeout))
+                    times[k].append(time_to_leg(p, url, args.dark_pixels, args.timeout,
+                                                allow if k == "baseline" else None))
     med = {k: statistics.median(v) for k, v in times.items()}
     what = f"explorer of {args.baseline_rev}" if args.baseline_rev else "this server's bare viser port"
     out = {

@@ -18,6 +18,7 @@ from decart_kin.fast import FastResult
 from decart_kin.rods import RodState
 
 from ..state import ExplorerState
+from ..viser_port import BROWSER_BLOCKED_PORTS, ViserPortError, bind_problem, candidate_ports, no_free_port_message
 from .events import LegName
 from .panels import Panels, build_panels
 from .session import Session
@@ -75,13 +76,18 @@ class TabSnapshot:
 
 
 class ExplorerScene:
-    """Starts viser on ``host:port`` (viser moves to the next free port silently: read :attr:`port`)."""
+    """Starts viser on loopback, on a port browsers refuse to open (:mod:`app.viser_port`; read :attr:`port`)."""
 
-    def __init__(self, state: ExplorerState, host: str = "127.0.0.1", port: int = 8080):
-        """Remember where to serve; :meth:`start` starts viser."""
+    def __init__(self, state: ExplorerState, host: str = "127.0.0.1", port: int | None = None):
+        """Remember where to serve (``port`` None: the first free browser-blocked port); :meth:`start` starts viser.
+
+        Raises:
+            ViserPortError: ``port`` is not a port browsers refuse to open.
+        """
         self.state = state
         self.host = host
         self.requested_port = port
+        self.candidates = candidate_ports(port)
         self.server: viser.ViserServer | None = None
         self.tabs: dict[int, Tab] = {}
         self._lock = threading.Lock()
@@ -94,11 +100,24 @@ class ExplorerScene:
         return self.server.get_port()
 
     def start(self) -> ExplorerScene:
-        """Start viser and build a tab's explorer on every connection."""
-        with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own address box: one address is enough
-            self.server = viser.ViserServer(
-                host=self.host, port=self.requested_port, label="DecARt explorer", verbose=False
-            )
+        """Start viser and build a tab's explorer on every connection.
+
+        Raises:
+            ViserPortError: none of the candidate ports is free.
+        """
+        for port in self.candidates:
+            if bind_problem(port, self.host) is not None:
+                continue
+            with contextlib.redirect_stdout(io.StringIO()):  # viser prints its own address box: not for users
+                server = viser.ViserServer(host=self.host, port=port, label="DecARt explorer", verbose=False)
+            if server.get_port() in BROWSER_BLOCKED_PORTS:
+                self.server = server
+                break
+            # taken meanwhile: viser moved on silently to a port browsers would open
+            with contextlib.redirect_stdout(io.StringIO()):
+                server.stop()
+        else:
+            raise ViserPortError(no_free_port_message(self.candidates))
         self.server.scene.set_up_direction("+z")
         # Software WebGL (no GPU) spends seconds a frame on shadow maps: light the leg without them.
         self.server.scene.configure_default_lights(enabled=True, cast_shadow=False)

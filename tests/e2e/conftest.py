@@ -23,13 +23,15 @@ def _free_port() -> int:
 
 @pytest.fixture(scope="session")
 def server() -> Iterator[dict]:
-    """The explorer server: ``base`` (FastAPI), ``viser`` (the bare viser port), ``explorer`` (the app's page)."""
+    """The explorer server: ``base`` (FastAPI), ``explorer`` (the app's page), ``viser_port`` (viser's own port).
+
+    viser's own port is one browsers refuse to open (:mod:`app.viser_port`): the page is only ``explorer``.
+    """
     if not os.path.exists(CHROMIUM):
         pytest.skip(f"{CHROMIUM} is missing")
-    port, viser_port = _free_port(), _free_port()
+    port = _free_port()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "app", "serve", "--host", "127.0.0.1", "--port", str(port),
-         "--viser-port", str(viser_port)],
+        [sys.executable, "-m", "app", "serve", "--host", "127.0.0.1", "--port", str(port)],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=REPO,
     )
     base = f"http://127.0.0.1:{port}"
@@ -44,7 +46,7 @@ def server() -> Iterator[dict]:
                     out = proc.stdout.read() if proc.stdout else ''
                     raise RuntimeError(f"decart serve did not start:\n{out}") from None
                 time.sleep(0.2)
-        yield {"base": base, "viser": f"http://127.0.0.1:{health['viser_port']}/", "explorer": base + "/viser/"}
+        yield {"base": base, "explorer": base + "/viser/", "viser_port": health["viser_port"]}
     finally:
         proc.terminate()
         try:
@@ -55,18 +57,24 @@ def server() -> Iterator[dict]:
 
 
 @pytest.fixture(scope="session")
-def browser(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
-    """One persistent headless chromium context (Debian's chromium, never a downloaded one)."""
+def playwright() -> Iterator[Any]:
+    """The session's one playwright driver (a second sync one cannot run beside it)."""
     playwright_api = pytest.importorskip("playwright.sync_api", reason="the playwright package is not installed")
     with playwright_api.sync_playwright() as p:
-        ctx = p.chromium.launch_persistent_context(
-            str(tmp_path_factory.mktemp("chromium")), executable_path=CHROMIUM, headless=True, args=ARGS,
-            viewport={"width": 1280, "height": 800}, accept_downloads=True,
-        )
-        try:
-            yield ctx
-        finally:
-            ctx.close()
+        yield p
+
+
+@pytest.fixture(scope="session")
+def browser(playwright: Any, tmp_path_factory: pytest.TempPathFactory) -> Iterator[Any]:
+    """One persistent headless chromium context (Debian's chromium, never a downloaded one)."""
+    ctx = playwright.chromium.launch_persistent_context(
+        str(tmp_path_factory.mktemp("chromium")), executable_path=CHROMIUM, headless=True, args=ARGS,
+        viewport={"width": 1280, "height": 800}, accept_downloads=True,
+    )
+    try:
+        yield ctx
+    finally:
+        ctx.close()
 
 
 def open_explorer(browser: Any, server: dict, url: str | None = None) -> Any:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import socket
-
 import pytest
 from fastapi.testclient import TestClient
 from starlette.testclient import WebSocketDenialResponse
@@ -84,16 +82,11 @@ def test_a_generated_token_when_none_is_given_and_none_on_loopback():
     assert AccessPolicy.for_bind("192.0.2.10").token  # a specific non-loopback address is public too
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
 
 def test_scene_websocket_is_relayed_and_checked():
     import viser
 
-    app = create_app(scene=True, viser_port=_free_port())
+    app = create_app(scene=True)
     proto = [f"viser-v{viser.__version__}"]
     with TestClient(app, base_url=LOCAL) as c:
         page = c.get("/viser/")

@@ -17,6 +17,7 @@ import httpx
 import pytest
 
 from app.security import public_address
+from app.viser_port import BROWSER_BLOCKED_PORTS
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -30,8 +31,7 @@ def _free_port() -> int:
 def _serve(*args: str) -> tuple[subprocess.Popen, str]:
     port = _free_port()
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    proc = subprocess.Popen([sys.executable, "-m", "app", "serve", "--port", str(port),
-                             "--viser-port", str(_free_port()), *args],
+    proc = subprocess.Popen([sys.executable, "-m", "app", "serve", "--port", str(port), *args],
                             cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     deadline = time.time() + 120
     out = []
@@ -85,3 +85,6 @@ def test_loopback_mode_needs_no_setup_and_checks_host(served):
     assert httpx.get(local + "/api/health").status_code == 200
     assert httpx.get(local + "/api/health", headers={"host": "rebound.evil.example"}).status_code == 400
     assert httpx.get(local + "/viser/").status_code == 200
+    viser_port = httpx.get(local + "/api/health").json()["viser_port"]
+    assert viser_port in BROWSER_BLOCKED_PORTS  # browsers refuse it: the relay is the only way in
+    assert f":{viser_port}" not in out and str(viser_port) not in out  # and it is not advertised as an address

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import socket
 import time
 
 import pytest
@@ -67,11 +66,6 @@ def test_uploaded_urdf_body_must_match_its_comment():
         design_from_uploaded_urdf(good[: len(good) // 2])
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
 
 @pytest.fixture()
 def tab_and_app():
@@ -83,7 +77,7 @@ def tab_and_app():
     from app.scene.server import Tab
     from app.scene.session import Session
 
-    app = create_app(scene=True, viser_port=_free_port())
+    app = create_app(scene=True)
     with TestClient(app, base_url="http://127.0.0.1") as client:
         explorer = app.state.scene
         with contextlib.redirect_stdout(io.StringIO()):
