@@ -13,17 +13,30 @@ from typing import Any
 
 from .design_schema import FIELDS
 from .errors import InvalidDesign
+from .toml_depth import MAX_TOML_NESTING, nesting_depth
 
 #: Top-level tables of a design file that the schema interprets (the others are kept verbatim).
 KNOWN_SECTIONS = ("schema", "name", "geometry", "masses", "joints", "motors", "rods")
 
 
 def parse_toml(text: str, source: str = "design") -> dict[str, Any]:
-    """The plain structure of a design's TOML text; raises InvalidDesign when it is not valid TOML."""
+    """The plain structure of a design's TOML text; raises InvalidDesign when it is not valid TOML.
+
+    Arrays and inline tables nested deeper than :data:`~decart_kin.toml_depth.MAX_TOML_NESTING` are
+    refused by a linear pre-scan before the (recursive) parser sees the text; a RecursionError the
+    parser still hits is refused the same way.
+    """
+    nesting = nesting_depth(text, MAX_TOML_NESTING)
+    if nesting.line_over is not None:
+        raise InvalidDesign([f"<file>: arrays and inline tables nested {nesting.depth} levels deep (from line "
+                             f"{nesting.line_over}); design files may nest at most {MAX_TOML_NESTING}"], source)
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InvalidDesign([f"<file>: not valid TOML: {exc}"], source) from None
+    except RecursionError:  # second line of defence: the pre-scan should have refused it
+        raise InvalidDesign([f"<file>: nested too deeply to parse (arrays or inline tables; at most "
+                             f"{MAX_TOML_NESTING} levels)"], source) from None
 
 
 def _fmt(v: Any) -> str:
