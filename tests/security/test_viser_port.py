@@ -54,17 +54,17 @@ def test_viser_off_loopback_is_refused():
 
 @contextlib.contextmanager
 def _holding(port: int) -> Iterator[bool]:
-    """Hold ``127.0.0.1:port`` listening (yields False if something else already holds it)."""
+    """Hold ``127.0.0.1:port`` listening (yields False if another live listener already holds it)."""
     s = socket.socket()
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # a closed socket's TIME_WAIT is no holder
     try:
         s.bind(("127.0.0.1", port))
         s.listen()
+        ours = True
     except OSError:
-        s.close()
-        yield False
-        return
+        ours = False
     try:
-        yield True
+        yield ours
     finally:
         s.close()
 
