@@ -6,6 +6,13 @@ survives a machine shared with other jobs, wall-clock points/s do not). Also the
 memory before and after the study (flat = no leak) and their peak. Every run starts its own pool and
 warms it up with one point before timing (imports, first model build). The last line is one JSON object.
 
+Where 2 workers lose against 1, three figures of each run tell why: ``cpu_s_per_trial`` (the cost of a
+FAST trial: rises when workers compete for cores, e.g. with extra BLAS threads), ``busy_fraction``
+(share of the study's wall time each worker spent computing points: below 1 = idle workers, waiting
+for work) and ``cpu_over_wall_in_points`` (CPU time over wall time while computing: below 1 = the
+worker was runnable but had no core: other processes, the coordinator). ``parent_cpu_s`` is the
+coordinator's own CPU time, and the 1-minute load average is printed before and after every run.
+
     python bench/study_bench.py                # 8 x 8 = 64 points, default FAST parameters
     python bench/study_bench.py --n 2          # tiny (smoke test)
 """
@@ -15,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -25,12 +33,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 import pyarrow.parquet as pq  # noqa: E402
 
 from decart_kin.study import LocalPool, run_study, space_from_args  # noqa: E402
+from decart_kin.study.evaluate import single_threaded_blas  # noqa: E402
 
 
 def worker_memory() -> tuple[int, float, float]:
     """(pid, resident memory now [MB], peak resident memory [MB]) of the calling worker process."""
-    import resource
-
     with open("/proc/self/statm") as fh:
         rss_pages = int(fh.read().split()[1])
     return os.getpid(), rss_pages * os.sysconf("SC_PAGE_SIZE") / 2**20, resource.getrusage(
@@ -60,18 +67,33 @@ def run(n: int, workers: int, warm: bool, params) -> dict:
                 run_study(space_from_args(vary=[f"leg_pitch_motor.effort={100 + k}:{100 + k}:1"]), warmup,
                           params=params, backend=pool, progress=False, overwrite=True)
         before = _memory(pool)
+        load0 = os.getloadavg()[0]
         with tempfile.TemporaryDirectory() as out:
-            t0 = time.perf_counter()
+            r0, t0 = resource.getrusage(resource.RUSAGE_SELF), time.perf_counter()
             s = run_study(space_from_args(vary=grid), out, params=params, backend=pool, warm=warm, progress=False)
             elapsed = time.perf_counter() - t0
-            cpu = sum(pq.read_table(Path(out) / "results.parquet", columns=["cpu_s"]).column("cpu_s").to_pylist())
+            r1 = resource.getrusage(resource.RUSAGE_SELF)
+            rows = pq.read_table(Path(out) / "results.parquet",
+                                 columns=["cpu_s", "elapsed_s", "worker", "trials_decart", "trials_serial"]).to_pylist()
+        load1 = os.getloadavg()[0]
+        threads = [f.result() for f in [pool.submit(single_threaded_blas) for _ in range(workers)]]
         after = _memory(pool)
     finally:
         pool.close()
+    cpu = sum(r["cpu_s"] for r in rows)
+    trials = sum(r["trials_decart"] + r["trials_serial"] for r in rows)
+    busy: dict[str, float] = {}
+    for r in rows:
+        busy[r["worker"]] = busy.get(r["worker"], 0.0) + r["elapsed_s"]
     return {
         "workers": workers, "warm": warm, "points": s.points, "elapsed_s": round(elapsed, 3),
         "points_per_s": round(s.points / elapsed, 3), "trials_per_point": s.trials_per_point,
-        "cpu_s_per_point": round(cpu / s.points, 4),
+        "cpu_s_per_point": round(cpu / s.points, 4), "cpu_s_per_trial": round(cpu / trials, 5),
+        "busy_fraction": [round(b / elapsed, 3) for b in busy.values()],
+        "cpu_over_wall_in_points": round(cpu / sum(busy.values()), 3),
+        "parent_cpu_s": round(r1.ru_utime + r1.ru_stime - r0.ru_utime - r0.ru_stime, 3),
+        "blas_threads": sorted({n for t in threads for _, n in t}),
+        "load_1min_before_after": [round(load0, 2), round(load1, 2)],
         "rss_before_mb": [round(v[0], 1) for v in before.values()],
         "rss_after_mb": [round(v[0], 1) for v in after.values()],
         "peak_rss_mb": [round(v[1], 1) for v in after.values()],
@@ -89,11 +111,15 @@ def main() -> int:
     runs = [run(args.n, 1, True, params), run(args.n, 2, True, params), run(args.n, 1, False, params)]
     w1, w2, cold = runs
     print(f"{'workers':>7} {'warm':>5} {'points':>6} {'elapsed [s]':>11} {'points/s':>9} {'trials/pt':>9} "
-          f"{'CPU s/pt':>8} {'RSS before -> after [MB]':>26} {'peak [MB]':>10}")
+          f"{'CPU s/pt':>8} {'ms/trial':>8} {'busy':>11} {'CPU/wall':>8} {'parent CPU s':>12} {'load':>11} "
+          f"{'RSS before -> after [MB]':>26} {'peak [MB]':>10}")
     for r in runs:
         mem = f"{'/'.join(map(str, r['rss_before_mb']))} -> {'/'.join(map(str, r['rss_after_mb']))}"
         print(f"{r['workers']:>7} {str(r['warm']):>5} {r['points']:>6} {r['elapsed_s']:>11.2f} "
-              f"{r['points_per_s']:>9.2f} {r['trials_per_point']:>9.2f} {r['cpu_s_per_point']:>8.3f} {mem:>26} "
+              f"{r['points_per_s']:>9.2f} {r['trials_per_point']:>9.2f} {r['cpu_s_per_point']:>8.3f} "
+              f"{1000 * r['cpu_s_per_trial']:>8.2f} {'/'.join(map(str, r['busy_fraction'])):>11} "
+              f"{r['cpu_over_wall_in_points']:>8.3f} {r['parent_cpu_s']:>12.3f} "
+              f"{'->'.join(map(str, r['load_1min_before_after'])):>11} {mem:>26} "
               f"{max(r['peak_rss_mb']):>10.1f}")
     figures = {
         "grid": f"{args.n}x{args.n}",
@@ -107,6 +133,10 @@ def main() -> int:
         "cpu_s_per_point_warm": w1["cpu_s_per_point"],
         "cpu_s_per_point_cold": cold["cpu_s_per_point"],
         "cpu_ratio_cold_over_warm": round(cold["cpu_s_per_point"] / w1["cpu_s_per_point"], 3),
+        "trials_per_point_warm_2_workers": w2["trials_per_point"],
+        "cpu_s_per_trial_1_worker": w1["cpu_s_per_trial"],
+        "cpu_s_per_trial_2_workers": w2["cpu_s_per_trial"],
+        "load_1min_start_end": [runs[0]["load_1min_before_after"][0], runs[-1]["load_1min_before_after"][1]],
         "peak_rss_mb_per_worker": max(max(r["peak_rss_mb"]) for r in runs),
         "rss_growth_mb_per_worker": round(max(max(r["rss_after_mb"]) - min(r["rss_before_mb"]) for r in runs), 1),
         "cpu_count": os.cpu_count(),

@@ -43,6 +43,20 @@ class PointTask:
     refs: tuple[int, ...] = (-1, -1, -1, -1, -1, -1)
 
 
+@functools.cache
+def single_threaded_blas() -> tuple[tuple[str, int], ...]:
+    """Limit this worker process's BLAS and OpenMP thread pools to one thread (once per process).
+
+    numpy and scipy each bring an OpenBLAS with one thread per core; a study runs one worker per
+    core, so those extra threads only compete with the other workers for the same cores (the FAST
+    QPs are far too small to gain from threaded BLAS). Returns (library, threads) of every pool after.
+    """
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    threadpool_limits(limits=1)
+    return tuple((str(i["internal_api"]), int(i["num_threads"])) for i in threadpool_info())
+
+
 @functools.lru_cache(maxsize=4)
 def _base(text: str) -> Design:
     return loads(text, source="study base design")
@@ -140,6 +154,7 @@ def evaluate_batch(base_toml: str, params: Any, tasks: Sequence[PointTask], warm
     With ``warm`` each FAST search starts from :func:`predict` of the point's neighbours (rows of this
     batch, else ``known``: index -> {leg prefix: FAST}) or, lacking any, from this worker's last result.
     """
+    single_threaded_blas()
     base = _base(base_toml)
     done: dict[int, dict[str, float | None]] = {}
     rows = []

@@ -19,12 +19,9 @@ from ..design import Design, default_design, dumps
 from ..errors import DecartError, InvalidInput
 from .evaluate import LEGS, PointTask, evaluate_batch
 from .execute import Backend, LocalPool
+from .schedule import LaneScheduler
 from .space import Space
 from .store import ResultStore, schema
-
-#: Batches in flight per worker: one, so that the batch two rows back is finished when a batch starts
-#: (its FAST values seed the warm starts; see evaluate.evaluate_batch).
-IN_FLIGHT_PER_WORKER = 1
 
 
 class StudyInterrupted(DecartError):
@@ -77,17 +74,6 @@ def point_id(base_digest: str, params: Any, changes: Mapping[str, float | str]) 
     payload = json.dumps({"base": base_digest, "params": params.to_dict(), "point": sorted(changes.items())},
                          sort_keys=True, default=str)
     return hashlib.sha256(payload.encode()).hexdigest()[:20]
-
-
-def _batches(missing: Sequence[int], size: int) -> list[list[int]]:
-    """Consecutive runs of point indices, each at most ``size`` long (neighbours stay together)."""
-    out: list[list[int]] = []
-    for i in missing:
-        if out and len(out[-1]) < size and out[-1][-1] == i - 1:
-            out[-1].append(i)
-        else:
-            out.append([i])
-    return out
 
 
 def best_row(rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> dict[str, Any] | None:
@@ -144,7 +130,9 @@ def run_study(space: Space, out_dir: str | Path, base: Design | None = None, par
     own = backend is None
     backend = backend if backend is not None else LocalPool()
     size = batch_size or max(1, min(16, math.ceil(len(missing) / (4 * backend.workers)) if missing else 1))
-    batches = _batches(missing, size)
+    # One contiguous lane of neighbouring points per worker, one batch of a lane in flight: a batch
+    # starts with the rows above it finished, so its warm starts stay local (see schedule.py).
+    lanes = LaneScheduler(missing, backend.workers, size, row=space.row_length)
     base_toml = dumps(base)
     bar = None
     if progress:
@@ -152,8 +140,7 @@ def run_study(space: Space, out_dir: str | Path, base: Design | None = None, par
 
         bar = tqdm(total=len(points), initial=reused, unit="pt", desc="study", dynamic_ncols=True, leave=True)
     computed = 0
-    pending: dict[Any, list[int]] = {}
-    queue = list(batches)
+    pending: dict[Any, int] = {}  # future -> its lane
 
     refs = space.neighbours
 
@@ -166,12 +153,11 @@ def run_study(space: Space, out_dir: str | Path, base: Design | None = None, par
         return out
 
     try:
-        while queue or pending:
-            while queue and len(pending) < IN_FLIGHT_PER_WORKER * backend.workers:
-                idx = queue.pop(0)
+        while lanes.queued or pending:
+            for lane, idx in lanes.take():
                 tasks = [PointTask(i, ids[i], points[i], refs(i)) for i in idx]
                 fut = backend.submit(evaluate_batch, base_toml, params, tasks, warm, known_for(tasks) if warm else None)
-                pending[fut] = idx
+                pending[fut] = lane
             if cancel is not None:
                 done: set[Any] = set()
                 while not done:
@@ -181,7 +167,7 @@ def run_study(space: Space, out_dir: str | Path, base: Design | None = None, par
             else:
                 done, _ = backend.wait_first(pending)
             for fut in done:
-                pending.pop(fut)
+                lanes.done(pending.pop(fut))
                 rows = fut.result()
                 store.write_part(rows)
                 for r in rows:

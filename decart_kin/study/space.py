@@ -182,6 +182,12 @@ class Space:
         """The varied keys and motors, in point order (outermost first)."""
         return tuple([c.motor for c in self.choices] + [a.key for a in self.axes] + [r.key for r in self.ranges])
 
+    @property
+    def row_length(self) -> int:
+        """Points along the fastest-varying grid axis (1 for a sampled study): the grid's row length."""
+        inner = [len(c.actuators) for c in self.choices] + [a.n for a in self.axes]
+        return 1 if self.ranges or not inner else inner[-1]
+
     def neighbours(self, i: int) -> tuple[int, int, int, int, int, int]:
         """Indices of point ``i``'s warm-start neighbours (left, up, diag, left2, up2, diag2; -1 for none).
 
