@@ -3,7 +3,10 @@
 The study runs in a worker process (one shared local pool for the server, so the scene's own threads
 stay responsive), batch by batch; the ratio map (two keys) or the FAST lines (one key) are redrawn
 as rows arrive. Capped at :data:`MAX_POINTS` points and one running study per tab; refusals name the
-cap. A point of the finished table can be loaded into the tab (leg, rods, FAST follow the design).
+cap. A results file of ``decart study`` can be loaded instead (checked by
+:func:`decart_kin.study.results_file.read_results`). The picture also stands in the 3D scene beside
+the leg (:mod:`app.scene.study_map`): clicking a point there loads that design into the tab (leg,
+rods, FAST follow it), as does picking it by number; the picture marks the loaded point.
 """
 
 from __future__ import annotations
@@ -20,9 +23,12 @@ from decart_kin.design import FIELD_MAP, Design
 from decart_kin.errors import DecartError, InvalidInput
 from decart_kin.study import LocalPool, StudyInterrupted, run_study, space_from_args
 from decart_kin.study.evaluate import apply_changes
+from decart_kin.study.picture import Picture, render_picture
+from decart_kin.study.results_file import MAX_BYTES, read_results, row_changes
 
 from .events import SessionClosed
 from .session import Session
+from .study_map import StudyMap
 
 #: Most points of a study started from the explorer, and most values along one axis.
 MAX_POINTS = 64
@@ -31,9 +37,13 @@ MAX_AXIS = 8
 KEYS = ("leg_pitch_motor.effort", "leg_pitch_motor.velocity", "leg_length_motor.effort",
         "leg_length_motor.velocity", "thigh_mass", "shin_mass", "hip_link_mass", "foot_mass")
 NONE = "(none)"
+#: Most rows of the table under the picture (a results file may hold many more points: all are on the map).
+MAX_TABLE_ROWS = 64
 
 _POOL: LocalPool | None = None
 _POOL_LOCK = threading.Lock()
+#: pyplot is not thread-safe, and every tab draws its pictures on its own thread.
+_PLOT_LOCK = threading.Lock()
 
 
 def shared_pool() -> LocalPool:
@@ -44,13 +54,6 @@ def shared_pool() -> LocalPool:
             _POOL = LocalPool(1)
             atexit.register(_POOL.close)  # stop the worker before the interpreter tears down
         return _POOL
-
-
-def _png_array(path: Path) -> np.ndarray:
-    import matplotlib.image as mpimg
-
-    img = mpimg.imread(str(path))
-    return (np.clip(img, 0.0, 1.0) * 255).astype(np.uint8) if img.dtype != np.uint8 else img
 
 
 class StudyPanel:
@@ -72,14 +75,24 @@ class StudyPanel:
         self.y_n = g.add_number("y points", 3, min=1, max=MAX_AXIS, step=1)
         self.b_run = g.add_button("Run study")
         self.b_cancel = g.add_button("Cancel study", disabled=True)
+        self.upload = g.add_upload_button("Load a results file (results.parquet)", icon=None,
+                                          hint=f"a results.parquet of `decart study`, at most {MAX_BYTES >> 20} MB")
         self.status = g.add_markdown("")
+        g.add_markdown("**Click a point of the map in the 3D scene** (left of the leg) to load its design "
+                       "into this tab; the map marks it in red.")
+        self.show_map = g.add_checkbox("Map in the 3D scene", True)
         self.image = g.add_image(np.full((8, 8, 3), 255, dtype=np.uint8), label="study")
         self.table = g.add_markdown("")
-        self.pick = g.add_number("point #", 0, min=0, max=MAX_POINTS - 1, step=1)
+        self.pick = g.add_number("point #", 0, min=0, step=1)
         self.b_load = g.add_button("Load point into this tab")
         self.rows: list[dict[str, Any]] = []
         self.keys: tuple[str, ...] = ()
         self.base: Design | None = None
+        self.source = ""  #: where the rows came from: "study" (run here) or the results file's name
+        self.selected: int | None = None  #: the point loaded into the tab (marked on the map)
+        self.picture: Picture | None = None
+        self.map = StudyMap(s, self._picked)
+        self._frame_next = False
         self._cancel = threading.Event()
         self._thread: threading.Thread | None = None
         self._dir = tempfile.TemporaryDirectory(prefix="decart_study_tab_")
@@ -87,6 +100,8 @@ class StudyPanel:
         self.b_run.on_click(lambda _: None if self.start() else None)
         self.b_cancel.on_click(lambda _: self.cancel())
         self.b_load.on_click(lambda _: None if self.load(int(self.pick.value)) else None)
+        self.upload.on_upload(lambda _: self._on_upload())
+        self.show_map.on_update(lambda _: self.map.set_enabled(bool(self.show_map.value)))
         s.events.subscribe(SessionClosed, lambda _: self.close())
 
     # -- actions ------------------------------------------------------------------------------
@@ -123,6 +138,7 @@ class StudyPanel:
         self.base = self.s.design
         self.keys = space.columns
         self.rows = []
+        self.source, self.selected, self._frame_next = "study", None, True
         self._cancel.clear()
         self._runs += 1
         out = Path(self._dir.name) / f"run{self._runs}"
@@ -141,22 +157,64 @@ class StudyPanel:
         """Whether a study runs in this tab."""
         return self._thread is not None and self._thread.is_alive()
 
+    def load_results(self, name: str, data: bytes) -> bool:
+        """Show a results file's map or lines (its points then load like a study's); False (and why) if refused.
+
+        The file is checked completely (:func:`~decart_kin.study.results_file.read_results`) before it
+        replaces the tab's table; a running study is not interrupted (the file is refused instead).
+        """
+        if self.running:
+            self._say("Refused results file: a study is running in this tab; cancel it first.")
+            return False
+        try:
+            res = read_results(data, name)
+        except DecartError as exc:
+            self._say(f"Refused results file: {exc}")
+            return False
+        self.rows, self.keys, self.base = list(res.rows), res.keys, self.s.design
+        self.source, self.selected, self._frame_next = res.name, None, True
+        n_bad = sum(1 for r in self.rows if not r["valid"])
+        self.s.defer("study.rows", lambda: self._draw(
+            f"Loaded {res.name}: {len(self.rows)} points ({n_bad} invalid) over {', '.join(self.keys)}."))
+        return True
+
+    def _on_upload(self) -> None:
+        f = self.upload.value
+        if f is not None:
+            self.load_results(f.name, f.content)
+
+    def _picked(self, index: int) -> None:
+        """A point of the scene map was clicked."""
+        self.pick.value = index  # type: ignore[misc]  # viser's setter
+        self.load(index)
+
     def load(self, index: int) -> bool:
-        """Load row ``index`` of the last study into this tab (its design: the tab's design then)."""
+        """Load row ``index`` of the table (a study's or a results file's) into this tab and mark it on the map."""
         row = next((r for r in self.rows if r["index"] == index), None)
         if row is None or self.base is None:
-            self._say(f"No point #{index}: the table has points 0 to {len(self.rows) - 1}.")
+            last = max((r["index"] for r in self.rows), default=-1)
+            self._say(f"No point #{index}: the table has points 0 to {last}.")
             return False
         if not row["valid"]:
             self._say(f"Point #{index} is invalid: {row['reason']}")
             return False
-        self.s.set_design(apply_changes(self.base, {k: row[k] for k in self.keys}))
-        self._say(f"Loaded point #{index}: " + ", ".join(f"{k} = {row[k]:g}" for k in self.keys))
+        changes = {k: row[k] for k in self.keys} if self.source == "study" else row_changes(row)
+        try:
+            design = apply_changes(self.base, changes)
+        except DecartError as exc:
+            self._say(f"Point #{index} cannot be loaded: {exc}")
+            return False
+        self.s.set_design(design)
+        self.selected = index
+        msg = f"Loaded point #{index}: " + ", ".join(f"{k} = {_fmt(row[k])}" for k in self.keys)
+        self._say(msg)
+        self.s.defer("study.rows", lambda: self._draw(msg))
         return True
 
     def close(self) -> None:
         """The tab went: stop the study and drop its files."""
         self._cancel.set()
+        self.map.picture = None
         if self._thread is not None:
             self._thread.join(timeout=30)
         self._dir.cleanup()
@@ -187,29 +245,29 @@ class StudyPanel:
         self._say(msg)
         lines = ["| # | " + " | ".join(self.keys) + " | DecARt [s] | DecARt-S [s] | ratio |",
                  "|---|" + "---|" * (len(self.keys) + 3)]
-        for r in self.rows:
-            vals = " | ".join(f"{r[k]:g}" for k in self.keys)
+        for r in self.rows[:MAX_TABLE_ROWS]:
+            vals = " | ".join(_fmt(r[k]) for k in self.keys)
             if r["valid"]:
                 f = [("-" if r[c] is None else f"{r[c]:.3f}") for c in ("fast_decart_s", "fast_serial_s", "ratio")]
                 lines.append(f"| {r['index']} | {vals} | {' | '.join(f)} |")
             else:
                 lines.append(f"| {r['index']} | {vals} | invalid | | |")
+        if len(self.rows) > MAX_TABLE_ROWS:
+            lines.append(f"\n({len(self.rows) - MAX_TABLE_ROWS} more points on the map)")
         self.table.content = "\n".join(lines)
         try:
-            self.image.image = self._picture()
+            with _PLOT_LOCK:
+                picture = render_picture(self.rows, self.keys, selected=self.selected)
         except (ImportError, InvalidInput, ValueError):
-            pass  # matplotlib missing or too few points to draw: the table still shows every row
-
-    def _picture(self) -> np.ndarray:
-        from decart_kin.study.plot import plot_fast_lines, plot_ratio_map
-
-        path = Path(self._dir.name) / "picture.png"
-        varied = [k for k in self.keys if len({r[k] for r in self.rows}) > 1]
-        if len(varied) == 2:
-            plot_ratio_map(self.rows, self.keys[1], self.keys[0], path)
-        else:
-            plot_fast_lines(self.rows, (varied or list(self.keys))[-1], path)
-        return _png_array(path)
+            return  # matplotlib missing or too few points to draw: the table still shows every row
+        self.picture = picture
+        self.image.image = np.ascontiguousarray(picture.image[..., :3])
+        self.map.show(picture, frame_camera=self._frame_next)
+        self._frame_next = False
 
     def _say(self, text: str) -> None:
         self.status.content = text
+
+
+def _fmt(v: Any) -> str:
+    return f"{v:g}" if isinstance(v, (int, float)) else str(v)

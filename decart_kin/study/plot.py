@@ -47,12 +47,10 @@ def _label(key: str) -> str:
     return f"{key} [{spec.unit}]" if spec else key
 
 
-def plot_ratio_map(rows: Sequence[Mapping[str, Any]], xkey: str, ykey: str, path: str | Path,
-                   title: str | None = None) -> Path:
-    """Heatmap of DecARt-S/DecARt over two grid keys, contours at :data:`RATIO_LEVELS`; invalid cells grey."""
+def ratio_map_axes(plt: Any, rows: Sequence[Mapping[str, Any]], xkey: str, ykey: str, title: str | None):
+    """(figure, axes, {row index: (x, y) data coordinates}, (cell width, cell height)) of a ratio map."""
     import numpy as np
 
-    plt = require_matplotlib()
     xv = sorted({r[xkey] for r in rows})
     yv = sorted({r[ykey] for r in rows})
     # Catalogue actuators (names) are categories: cells at 0, 1, 2, ... with the names as tick labels.
@@ -85,21 +83,36 @@ def plot_ratio_map(rows: Sequence[Mapping[str, Any]], xkey: str, ykey: str, path
     ax.set_xlabel(_label(xkey))
     ax.set_ylabel(_label(ykey))
     ax.set_title(title or "Where decoupling pays: DecARt-S / DecARt FAST ratio")
+    at = {int(r["index"]): (xs[xv.index(r[xkey])], ys[yv.index(r[ykey])]) for r in rows if "index" in r}
+    cell = (_step(xs), _step(ys))
+    return fig, ax, at, cell
+
+
+def _step(values: Sequence[float]) -> float:
+    """The smallest spacing of sorted distinct values (1 for a single value): a grid cell's size."""
+    gaps = [b - a for a, b in zip(values, values[1:], strict=False) if b > a]
+    return float(min(gaps)) if gaps else 1.0
+
+
+def plot_ratio_map(rows: Sequence[Mapping[str, Any]], xkey: str, ykey: str, path: str | Path,
+                   title: str | None = None) -> Path:
+    """Heatmap of DecARt-S/DecARt over two grid keys, contours at :data:`RATIO_LEVELS`; invalid cells grey."""
+    plt = require_matplotlib()
+    fig, _, _, _ = ratio_map_axes(plt, rows, xkey, ykey, title)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
     return Path(path)
 
 
-def plot_fast_lines(rows: Sequence[Mapping[str, Any]], xkey: str, path: str | Path, group: str | None = None,
-                    max_lines: int = 6) -> Path:
-    """FAST of DecARt (solid) and DecARt-S (dashed) against ``xkey``, one colour per value of ``group``."""
-    plt = require_matplotlib()
+def fast_lines_axes(plt: Any, rows: Sequence[Mapping[str, Any]], xkey: str, group: str | None, max_lines: int):
+    """(figure, axes, {row index: [(x, FAST DecARt), (x, FAST DecARt-S)]}) of the FAST lines."""
     groups = sorted({r[group] for r in rows}) if group else [None]
     if len(groups) > max_lines:
         step = math.ceil(len(groups) / max_lines)
         groups = groups[::step]
     fig, ax = plt.subplots(figsize=(7.6, 4.4), dpi=120)
+    at: dict[int, list[tuple[float, float]]] = {}
     for k, g in enumerate(groups):
         sel = sorted((r for r in rows if (group is None or r[group] == g) and r.get("valid")),
                      key=lambda r: r[xkey])
@@ -108,6 +121,9 @@ def plot_fast_lines(rows: Sequence[Mapping[str, Any]], xkey: str, path: str | Pa
                 label="DecARt" if g is None else f"{g:.3g}")
         ax.plot([r[xkey] for r in sel], [r["fast_serial_s"] for r in sel], "--s", color=colour, ms=3,
                 label="DecARt-S" if g is None else None)
+        for r in sel:
+            if "index" in r:
+                at[int(r["index"])] = [(r[xkey], r["fast_decart_s"]), (r[xkey], r["fast_serial_s"])]
     if group:
         ax.plot([], [], "-", color="k", label="DecARt (solid)")
         ax.plot([], [], "--", color="k", label="DecARt-S (dashed)")
@@ -118,6 +134,14 @@ def plot_fast_lines(rows: Sequence[Mapping[str, Any]], xkey: str, path: str | Pa
     ax.set_ylabel("FAST [s]")
     ax.set_title("FAST of both legs (same motors, same masses)")
     ax.grid(alpha=0.3)
+    return fig, ax, at
+
+
+def plot_fast_lines(rows: Sequence[Mapping[str, Any]], xkey: str, path: str | Path, group: str | None = None,
+                    max_lines: int = 6) -> Path:
+    """FAST of DecARt (solid) and DecARt-S (dashed) against ``xkey``, one colour per value of ``group``."""
+    plt = require_matplotlib()
+    fig, _, _ = fast_lines_axes(plt, rows, xkey, group, max_lines)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

@@ -1,0 +1,76 @@
+"""The Study tab's map in the scene: a click on a point loads its design; a results file fills the map."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from study_files import KEYS, grid_rows, parquet_bytes
+
+from app.scene.study_map import MapPlacement, placement, ray_to_pixel
+
+pytest.importorskip("matplotlib")
+
+
+@dataclass(frozen=True)
+class Click:
+    """What viser hands a click callback (the fields the map reads)."""
+
+    ray_origin: tuple[float, float, float]
+    ray_direction: tuple[float, float, float]
+
+
+def _click_at(where: MapPlacement, size_px: tuple[int, int], col: float, row: float,
+              eye=(-0.3, -2.5, 0.2)) -> Click:
+    p = where.pixel_world(col, row, size_px)
+    d = p - np.asarray(eye)
+    return Click(tuple(eye), tuple(d / np.linalg.norm(d)))
+
+
+def test_a_ray_through_a_pixel_comes_back_to_that_pixel():
+    where = placement(0.9, (768, 576))
+    assert where.position[0] + where.width_m / 2 < -0.4  # left of the leg's box, as the side camera sees it
+    rng = np.random.default_rng(0)
+    for col, row in rng.uniform((0, 0), (768, 576), size=(20, 2)):
+        c = _click_at(where, (768, 576), col, row, eye=rng.uniform((-2, -3, -1), (1, -1.5, 1)))
+        got = ray_to_pixel(c.ray_origin, c.ray_direction, where, (768, 576))
+        assert got == pytest.approx((col, row), abs=1e-6)
+    # Image row 0 is the panel's top edge; column 0 its left edge (world -x).
+    top_left = where.pixel_world(0, 0, (768, 576))
+    assert top_left[2] == pytest.approx(where.position[2] + where.height_m / 2)
+    assert top_left[0] == pytest.approx(where.position[0] - where.width_m / 2)
+    assert ray_to_pixel((0, -2, 0), (1, 0, 0), where, (768, 576)) is None  # parallel to the panel
+    assert ray_to_pixel((0, -2, 0), (0, -1, 0), where, (768, 576)) is None  # pointing away
+
+
+def test_a_results_file_fills_the_map_and_a_click_loads_that_point(tab, wait_for):
+    p = tab.panels.study
+    rows = grid_rows()
+    assert p.load_results("results.parquet", parquet_bytes(rows))
+    wait_for(lambda: p.picture is not None and p.map.picture is p.picture, what="the map")
+    assert p.picture.kind == "map" and p.keys == KEYS
+    assert "Loaded results.parquet: 9 points" in p.status.content
+    before = tab.session.design_changes
+    col, row = p.picture.centre_of(7)  # velocity 30 rad/s, effort 150 N·m
+    p.map._clicked(_click_at(p.map.where, p.picture.size_px, col + 4, row - 3))
+    assert tab.session.design_changes == before + 1
+    m = tab.session.design.motors
+    assert (m["leg_length_motor"].velocity, m["leg_pitch_motor"].effort) == (30.0, 150.0)
+    assert p.selected == 7 and int(p.pick.value) == 7 and "Loaded point #7" in p.status.content
+    wait_for(lambda: p.picture.selected == 7, what="the mark on the map")
+    # A click beside the map's points loads nothing.
+    p.map._clicked(_click_at(p.map.where, p.picture.size_px, 2, 2))
+    assert tab.session.design_changes == before + 1
+
+
+def test_a_bad_results_file_leaves_the_tab_as_it_was(tab, wait_for):
+    p = tab.panels.study
+    assert p.load_results("results.parquet", parquet_bytes(grid_rows()))
+    rows = grid_rows()
+    rows[2]["ratio"] = float("inf")
+    assert not p.load_results("evil.parquet", parquet_bytes(rows))
+    assert "Refused results file" in p.status.content and "'ratio'" in p.status.content
+    assert len(p.rows) == 9 and p.source == "results.parquet"  # the good file's table stays
+    assert not p.load_results("notes.txt", b"hello")
+    assert "not a Parquet file" in p.status.content
