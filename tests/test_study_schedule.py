@@ -58,7 +58,7 @@ def test_every_missing_point_is_handed_out_exactly_once(seed):
     assert sorted(seen) == missing and len(seen) == len(set(seen))
 
 
-def test_a_study_worker_runs_single_threaded_blas():
+def test_a_study_worker_runs_single_threaded_blas(monkeypatch):
     from threadpoolctl import threadpool_info
 
     from decart_kin.design import default_design, dumps
@@ -66,6 +66,8 @@ def test_a_study_worker_runs_single_threaded_blas():
     from decart_kin.study import LocalPool
     from decart_kin.study.evaluate import PointTask, evaluate_batch
 
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # (a Dask run may leave them set)
+        monkeypatch.delenv(var, raising=False)
     pool = LocalPool(1)
     try:
         fresh = pool.submit(threadpool_info).result(timeout=120)
