@@ -17,6 +17,7 @@ import threading
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -52,6 +53,8 @@ class FastFileJob:
     leg_joints: tuple[str, ...]
     knee_joint: str | None
     params: FastParams
+    #: the worker that parsed an untrusted file is replaced after the job (see :mod:`app.jobs`)
+    retire_worker: ClassVar[bool] = True
 
     @property
     def digest(self) -> str:

@@ -1,19 +1,21 @@
-"""Background jobs (FAST runs): each in a worker process of its own, with limits, progress and cancellation.
+"""Background jobs (FAST runs) in a pool of killable worker processes, with limits, progress and cancellation.
 
 Shared by the REST API and every browser tab, so all access goes through one lock. A job's function is
-a picklable callable ``fn(progress, cancel)`` (e.g. :class:`FastJob`); it runs in a process started from
-a fork server that has the library imported, reports ``progress(fraction, message)`` through a pipe and
-returns its result the same way. A process per job means a runaway job is killed without touching the
-server: cancel kills the process (it answers at once, the job reads ``cancelled`` from then on and the
-process's memory goes back to the system), and so does the per-job time limit. The worker's address space
-is capped (:attr:`JobLimits.memory_limit_bytes`), so a job that outgrows its estimate fails on its own.
+a picklable callable ``fn(progress, cancel)`` (e.g. :class:`~app.fast_jobs.FastJob`). It runs in one of
+``workers`` worker processes (:mod:`app.job_worker`): started from a fork server that has the library
+imported, kept between jobs (so a job pays neither a process start nor imports) and fed by one thread per
+slot, which relays ``progress(fraction, message)`` and the result. Nothing a job does reaches the server's
+process: cancel SIGKILLs the job's worker (it answers at once, the job reads ``cancelled`` from then on and
+the system frees the process's memory as it exits), and so does the per-job time limit; the slot then
+starts a fresh worker. A worker's address space is capped (:attr:`JobLimits.memory_limit_bytes`); a worker
+that ran out of memory, whose resident memory grew past :attr:`JobLimits.recycle_rss_bytes`, or that ran
+:attr:`JobLimits.recycle_after_jobs` jobs is replaced too.
 
 Limits (:class:`JobLimits`): at most ``workers`` jobs run at once, ``max_queued`` wait, one client (a
 browser tab or an API address) has at most ``max_per_client`` jobs queued or running, and the ``keep``
 most recent finished jobs are kept: the table never holds more than ``workers + max_queued + keep`` jobs.
 A refused submission raises :class:`JobRefused` (answered 429 with a JSON message).
 """
-
 from __future__ import annotations
 
 import itertools
@@ -22,15 +24,14 @@ import threading
 import time
 import uuid
 from collections import OrderedDict, deque
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from decart_kin.design import Design, dumps
-from decart_kin.errors import DecartError, InvalidInput
-from decart_kin.fast import FastParams, FastResult
+from decart_kin.errors import DecartError
 
 from . import job_worker
+from .fast_jobs import FastJob, FastJobResult, fast_job, fast_params
 
 log = logging.getLogger("decart.jobs")
 
@@ -51,6 +52,10 @@ class JobLimits:
     keep: int = 200  #: finished jobs kept for reading
     time_limit_s: float = 300.0  #: a running job is killed after this long [s]
     memory_limit_bytes: int = 3 * 1024**3  #: address space of a worker process [bytes]
+    #: keep workers between jobs (pre-started, imports and caches warm); False: a new process per job
+    reuse_workers: bool = True
+    recycle_rss_bytes: int = 768 * 1024**2  #: a worker whose resident memory grew past this is replaced [bytes]
+    recycle_after_jobs: int = 500  #: a worker is replaced after this many jobs
 
 
 class JobRefused(DecartError):
@@ -85,10 +90,12 @@ class Job:
     started_s: float | None = None
     finished_s: float | None = None
     seq: int = 0
-    process: Any = field(default=None, repr=False)
+    worker: job_worker.Worker | None = field(default=None, repr=False)  #: the worker running it, while it runs
+    #: ``time.monotonic()`` stamps: submitted, sent to a worker, started and ended there, outcome received
+    stamps: dict[str, float] = field(default_factory=dict, repr=False)
 
     def snapshot(self) -> dict[str, Any]:
-        """The job's public fields (no process, no function)."""
+        """The job's public fields (no worker, no function), with ``timing``: where its time went [s]."""
         return {
             "id": self.id,
             "kind": self.kind,
@@ -99,7 +106,23 @@ class Job:
             "result": self.result,
             "error": self.error,
             "elapsed_s": (self.finished_s or time.time()) - self.created_s,
+            "timing": self.timing(),
         }
+
+    def timing(self) -> dict[str, float]:
+        """Durations known so far [s].
+
+        ``dispatch_s``: submitted to running in a worker; ``compute_s``: in the worker (``compute_cpu_s``: the
+        worker's CPU time of it); ``delivery_s``: the worker's end to its outcome read by the server.
+        """
+        st, out = self.stamps, {}
+        for name, a, b in (("dispatch_s", "submitted", "started"), ("compute_s", "started", "ended"),
+                           ("delivery_s", "ended", "received")):
+            if a in st and b in st:
+                out[name] = st[b] - st[a]
+        if "cpu" in st:
+            out["compute_cpu_s"] = st["cpu"]
+        return out
 
     @property
     def finished(self) -> bool:
@@ -107,10 +130,20 @@ class Job:
         return self.status in FINISHED
 
 
+@dataclass
+class _Slot:
+    """One place a job runs: a worker process (pre-started, reused) and the thread that feeds it."""
+
+    index: int
+    worker: job_worker.Worker | None = None
+    jobs_run: int = 0
+
+
 class JobManager:
-    """Runs jobs in worker processes within :class:`JobLimits`; see the module docstring."""
+    """Runs jobs in a pool of worker processes within :class:`JobLimits`; see the module docstring."""
 
     def __init__(self, workers: int = 2, keep: int = 200, limits: JobLimits | None = None):
+        """Start the pool's threads; the worker processes start on :meth:`prestart` or the first submission."""
         self.limits = limits or JobLimits(workers=workers, keep=keep)
         self._ctx = job_worker.context()
         self._lock = threading.Lock()
@@ -119,10 +152,26 @@ class JobManager:
         self._queue: deque[str] = deque()
         self._running = 0
         self._closed = False
+        self._warm = False  #: keep a started worker in every slot (after prestart() or the first job)
         self._seq = itertools.count()
         self._listeners: dict[str, list[Callable[[dict], None]]] = {}
-        self._dispatcher = threading.Thread(target=self._dispatch, name="decart-jobs", daemon=True)
-        self._dispatcher.start()
+        self._slots = [_Slot(k) for k in range(max(1, self.limits.workers))]
+        self._threads = [threading.Thread(target=self._serve, args=(slot,), name=f"decart-jobs-{slot.index}",
+                                          daemon=True) for slot in self._slots]
+        for t in self._threads:
+            t.start()
+
+    def prestart(self) -> None:
+        """Start the worker processes now (in the background), so the first job does not wait for one."""
+        with self._lock:
+            if self.limits.reuse_workers and not self._warm:
+                self._warm = True
+                self._wake.notify_all()
+
+    def worker_pids(self) -> list[int]:
+        """The process ids of the started workers that take jobs (not those killed and not yet replaced)."""
+        with self._lock:
+            return [s.worker.pid for s in self._slots if s.worker is not None and not s.worker.killed]
 
     # -- submitting ---------------------------------------------------------------------------------
     def submit(self, kind: str, label: str, fn: JobFn, on_change: Callable[[dict], None] | None = None,
@@ -142,10 +191,12 @@ class JobManager:
                     f"{client} already has {mine} jobs queued or running (at most {lim.max_per_client} per "
                     "client): cancel one or wait for it", lim.max_per_client)
             job = Job(id=uuid.uuid4().hex[:12], kind=kind, label=label, client=client, fn=fn, seq=next(self._seq))
+            job.stamps["submitted"] = time.monotonic()
             self._jobs[job.id] = job
             if on_change is not None:
                 self._listeners[job.id] = [on_change]
             self._queue.append(job.id)
+            self._warm = self._warm or lim.reuse_workers
             self._prune()
             self._wake.notify_all()
         return job.id
@@ -160,75 +211,145 @@ class JobManager:
             self._listeners.pop(job_id, None)
 
     # -- running ------------------------------------------------------------------------------------
-    def _dispatch(self) -> None:
-        """Start queued jobs while a worker is free (one thread)."""
+    def _serve(self, slot: _Slot) -> None:
+        """One slot's thread: keep a worker started (when warm), hand it queued jobs, relay their messages."""
         while True:
             with self._lock:
-                while not self._closed and not (self._queue and self._running < self.limits.workers):
+                while not self._closed and not self._queue and not (slot.worker is None and self._warm):
                     self._wake.wait()
                 if self._closed:
-                    return
-                job = self._jobs[self._queue.popleft()]
-                self._running += 1
-                job.status, job.message, job.started_s = "running", "starting", time.time()
-            self._notify(job)
-            try:
-                process, conn = job_worker.start(self._ctx, job.fn, self.limits.memory_limit_bytes)
-            except Exception as exc:  # e.g. a function that cannot be pickled: the job fails, not the server
-                log.exception("starting job %s failed", job.id)
-                self._finish(job, "failed", error=f"the job could not start: {type(exc).__name__}: {exc}")
-                continue
-            with self._lock:
-                job.process = process
-                cancelled = job.finished
-            if cancelled:  # cancelled while its process was starting
-                job_worker.kill(process)
-            threading.Thread(target=self._watch, args=(job, process, conn), name=f"decart-job-{job.id}",
-                             daemon=True).start()
-
-    def _watch(self, job: Job, process: Any, conn: Any) -> None:
-        """Relay a worker's messages into the job until it ends, is cancelled or runs out of time."""
-        deadline = time.monotonic() + self.limits.time_limit_s
-        outcome: tuple[Status, dict[str, Any]] | None = None
-        try:
-            while outcome is None:
-                remaining = deadline - time.monotonic()
-                if remaining <= 0:
-                    job_worker.kill(process)
-                    outcome = ("failed", {"error": f"the job exceeded its time limit of "
-                                                   f"{self.limits.time_limit_s:g} s and was stopped"})
                     break
+                job = self._jobs[self._queue.popleft()] if self._queue else None
+                if job is not None:
+                    self._running += 1
+                    job.status, job.message, job.started_s = "running", "starting", time.time()
+            if job is not None:
+                self._notify(job)
+            if slot.worker is None and not self._start_worker(slot, job):
+                continue
+            if job is not None:
+                self._run(slot, job)
+        with self._lock:
+            worker, slot.worker = slot.worker, None
+        if worker is not None:
+            worker.close()
+
+    def _start_worker(self, slot: _Slot, job: Job | None) -> bool:
+        """Start the slot's worker (outside the lock); False (and the job failed) when it cannot start."""
+        try:
+            worker = job_worker.start(self._ctx, self.limits.memory_limit_bytes)
+        except Exception as exc:  # the server stays up: the job fails, the next one tries again
+            log.exception("starting a job worker failed")
+            if job is not None:
+                self._finish(job, "failed", error=f"the job could not start: {type(exc).__name__}: {exc}")
+            else:
+                time.sleep(1.0)  # an idle slot retries later, not in a tight loop
+            return False
+        with self._lock:
+            slot.worker, slot.jobs_run = worker, 0
+            if self._closed:
+                slot.worker = None
+        if slot.worker is None:
+            worker.close()
+            return False
+        return True
+
+    def _run(self, slot: _Slot, job: Job) -> None:
+        """Send ``job`` to the slot's worker and relay its messages until it ends, is cancelled or times out."""
+        outcome: tuple[Status, dict[str, Any]] | None = None
+        for attempt in range(2):  # a worker that died while idle is replaced once: the job never started there
+            if attempt:
+                self._discard(slot)
+                if not self._start_worker(slot, job):
+                    return  # the job failed (no worker could start)
+            worker = slot.worker
+            if worker is None:  # shut down meanwhile
+                self._finish(job, "failed", error="the job manager is shut down")
+                return
+            with self._lock:
+                if job.finished:  # cancelled while its worker was starting: the worker stays for the next job
+                    self._running -= 1
+                    self._wake.notify_all()
+                    return
+                job.worker = worker
+                job.stamps["sent"] = time.monotonic()
+            try:
+                worker.conn.send(("job", job.fn))
+            except (OSError, EOFError):
+                continue
+            except Exception as exc:  # e.g. a function that cannot be pickled: the job fails, not the server
+                self._finish(job, "failed", error=f"the job could not start: {type(exc).__name__}: {exc}")
+                return
+            outcome = self._relay(worker, job)
+            break
+        slot.jobs_run += 1
+        if outcome is None or self._retire(slot, job, outcome):
+            code = self._discard(slot)
+            if outcome is None:
+                outcome = ("failed", {"error": f"the worker process ended without a result (exit code {code}"
+                                               f"{': out of memory?' if code in (-9, 137) else ''})"})
+        self._finish(job, outcome[0], **outcome[1])
+
+    def _relay(self, worker: job_worker.Worker, job: Job) -> tuple[Status, dict[str, Any]] | None:
+        """A job's messages into the job, until its outcome (None: the worker ended or was killed)."""
+        deadline = time.monotonic() + self.limits.time_limit_s
+        conn = worker.conn
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                worker.kill()
+                return ("failed", {"error": f"the job exceeded its time limit of {self.limits.time_limit_s:g} s "
+                                            "and was stopped", "retire": True})
+            try:
                 if not conn.poll(min(remaining, 1.0)):
                     continue
-                try:
-                    kind, *payload = conn.recv()
-                except (EOFError, OSError):  # the process ended (killed, or died)
-                    break
-                if kind == "progress":
-                    self._set(job, progress=max(0.0, min(1.0, float(payload[0]))), message=str(payload[1] or "running"))
-                elif kind == "done":
-                    outcome = ("done", {"result": payload[0], "progress": 1.0, "message": "done"})
-                else:
-                    outcome = ("failed", {"error": str(payload[0])})
-        finally:
-            conn.close()
-            process.join(timeout=5.0)
-            if process.is_alive():
-                job_worker.kill(process)
-                process.join(timeout=5.0)
-        if outcome is None:
-            code = process.exitcode
-            outcome = ("failed", {"error": f"the worker process ended without a result (exit code {code}"
-                                           f"{': out of memory?' if code in (-9, 137) else ''})"})
-        self._finish(job, outcome[0], **outcome[1])
+                kind, *payload = conn.recv()
+            except (EOFError, OSError):  # the process ended (killed, or died)
+                return None
+            if kind == "started":
+                self._stamp(job, started=float(payload[0]))
+            elif kind == "progress":
+                self._set(job, progress=max(0.0, min(1.0, float(payload[0]))), message=str(payload[1] or "running"))
+            elif kind in ("done", "failed"):
+                self._stamp(job, ended=float(payload[2]), received=time.monotonic())
+                rss = int(payload[3])
+                if len(payload) > 4:
+                    self._stamp(job, cpu=float(payload[4]))
+                if kind == "done":
+                    return ("done", {"result": payload[0], "progress": 1.0, "message": "done", "rss": rss})
+                return ("failed", {"error": str(payload[0]), "rss": rss})
+
+    def _retire(self, slot: _Slot, job: Job, outcome: tuple[Status, dict[str, Any]]) -> bool:
+        """Whether the slot's worker is retired after ``job`` (and why), instead of taking the next job."""
+        extra = outcome[1]
+        rss = extra.pop("rss", 0)
+        if extra.pop("retire", False) or job.finished or not self.limits.reuse_workers:
+            return True  # timed out, cancelled meanwhile (killed), or one process per job
+        if "out of memory" in str(extra.get("error", "")):
+            return True  # the worker ends itself after a MemoryError
+        if rss > self.limits.recycle_rss_bytes or slot.jobs_run >= self.limits.recycle_after_jobs:
+            return True  # its heap grew (fragmentation): a fresh worker gives the memory back
+        return bool(getattr(job.fn, "retire_worker", False))  # e.g. a job that parsed an uploaded file
+
+    def _discard(self, slot: _Slot) -> int | None:
+        """Kill and reap the slot's worker (a warm slot starts another); returns its exit code."""
+        with self._lock:
+            worker, slot.worker = slot.worker, None
+            self._wake.notify_all()
+        return None if worker is None else worker.close()
+
+    def _stamp(self, job: Job, **stamps: float) -> None:
+        with self._lock:
+            job.stamps.update(stamps)
 
     def _finish(self, job: Job, status: Status, **changes: Any) -> None:
         with self._lock:
             self._running -= 1
             self._wake.notify_all()
+            job.worker = None
             if job.finished:  # cancelled meanwhile: a final status never changes
                 return
-            job.status, job.finished_s, job.process = status, time.time(), None
+            job.status, job.finished_s = status, time.time()
             job.message = changes.pop("message", status)
             for k, v in changes.items():
                 setattr(job, k, v)
@@ -274,7 +395,11 @@ class JobManager:
             return out
 
     def cancel(self, job_id: str) -> dict[str, Any] | None:
-        """Cancel a job: from now on it reads ``cancelled``; its process is killed. None when unknown."""
+        """Cancel a job: it reads ``cancelled`` at once; a running job's worker is SIGKILLed. None when unknown.
+
+        Answers without waiting: the killed process's memory is freed by the system as it exits, and the
+        slot's thread reaps it and starts the next worker.
+        """
         with self._lock:
             job = self._jobs.get(job_id)
             if job is None:
@@ -287,12 +412,11 @@ class JobManager:
             else:
                 message = "cancelled"
             job.status, job.message, job.finished_s = "cancelled", message, time.time()
-            process, job.process = job.process, None
+            worker, job.worker = job.worker, None
+            if worker is not None:
+                worker.kill()
             snap, listeners = job.snapshot(), list(self._listeners.get(job.id, ()))
             self._prune()
-        if process is not None:
-            job_worker.kill(process)
-            process.join(timeout=0.05)  # usually enough to reap it; the watcher joins it otherwise
         self._call(listeners, snap)
         return snap
 
@@ -307,7 +431,7 @@ class JobManager:
         return self.get(job_id)
 
     def shutdown(self) -> None:
-        """Cancel every job, kill every worker and stop the dispatcher."""
+        """Cancel every job, end every worker and stop the pool's threads."""
         with self._lock:
             ids = [k for k, j in self._jobs.items() if not j.finished]
         for job_id in ids:
@@ -315,63 +439,11 @@ class JobManager:
         with self._lock:
             self._closed = True
             self._wake.notify_all()
-        self._dispatcher.join(timeout=5.0)
-
-
-# -- FAST jobs --------------------------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class FastJobResult:
-    """What a FAST job returns: the typed result and the design it is for."""
-
-    result: FastResult
-    design_digest: str
-    serial: bool
-
-    def to_dict(self) -> dict[str, Any]:
-        """The JSON object of the API (``FastResult.to_dict()`` plus ``serial`` and ``design_digest``)."""
-        out = self.result.to_dict()
-        out.setdefault("serial", self.serial)
-        out["design_digest"] = self.design_digest
-        return out
-
-
-def fast_params(params: Mapping[str, Any] | None) -> FastParams:
-    """:meth:`FastParams.from_mapping` (the one parser, shared with the CLI): errors name key, value and range."""
-    return FastParams.from_mapping(params)
-
-
-@dataclass(frozen=True)
-class FastJob:
-    """A picklable FAST job: the design travels as its design file (the process boundary is an edge)."""
-
-    design_toml: str
-    design_digest: str
-    serial: bool
-    params: FastParams
-    hint_s: float | None = None  #: warm start: the FAST [s] of a nearby design (same result as a cold search)
-
-    def __call__(self, progress: Progress, cancel: threading.Event) -> FastJobResult:
-        """Run :func:`decart_kin.fast.fast_for_design` (in the worker process)."""
-        from decart_kin.design import loads
-        from decart_kin.fast import fast_for_design
-
-        design = loads(self.design_toml, source="job design")
-        if design.digest() != self.design_digest:
-            raise InvalidInput("the job's design did not survive the trip to the worker (digest differs)")
-        res = fast_for_design(design, serial=self.serial, params=self.params, progress=progress, cancel=cancel,
-                              hint_s=self.hint_s)
-        return FastJobResult(result=res, design_digest=self.design_digest, serial=self.serial)
-
-
-def fast_job(design: Design, serial: bool, params: Mapping[str, Any] | FastParams | None = None,
-             hint_s: float | None = None) -> FastJob:
-    """A FAST job on ``design``; bad or too costly parameters are refused here (InvalidInput), not in the worker."""
-    from decart_kin.fast.params import check_work
-
-    fp = params if isinstance(params, FastParams) else fast_params(params)
-    check_work(fp)
-    return FastJob(design_toml=dumps(design), design_digest=design.digest(), serial=serial, params=fp, hint_s=hint_s)
+            workers = [s.worker for s in self._slots if s.worker is not None]
+        for w in workers:
+            w.kill()
+        for t in self._threads:
+            t.join(timeout=5.0)
 
 
 def client_key(kind: Literal["tab", "addr"], value: object) -> str:

@@ -142,76 +142,106 @@ def main() -> int:
     print(f"baseline, leg posed as ViserUrdf.update_cfg does: p50 {out['stock_update_cfg_p50_ms']:.2f} ms, "
           f"p95 {out['stock_update_cfg_p95_ms']:.2f} ms; ratio at p95 {out['speedup_p95_vs_stock']:.2f}x")
     print(f"design change -> both legs' FAST shown, server side: warm p50 {fast['fast_warm_p50_s']:.3f} s, "
-          f"p95 {fast['fast_warm_p95_s']:.3f} s; cold p50 {fast['fast_cold_p50_s']:.3f} s "
-          f"(ratio {fast['fast_speedup_p50_cold_over_warm']:.2f}x; debounce {fast['fast_debounce_s']:.2f} s included); "
-          f"identical FAST warm vs cold: {fast['fast_identical']}/{fast['fast_compared']}")
+          f"p95 {fast['fast_warm_p95_s']:.3f} s (debounce {fast['fast_debounce_s']:.2f} s included); "
+          f"cold search p50 {fast['fast_cold_p50_s']:.3f} s (ratio {fast['fast_speedup_p50_cold_over_warm']:.2f}x); "
+          f"old path (a new process per job) p50 {fast['fast_old_path_p50_s']:.3f} s "
+          f"(ratio {fast['fast_speedup_p50_old_path_over_warm']:.2f}x); identical FAST warm = cold = old: "
+          f"{fast['fast_identical']}/{fast['fast_compared']}")
+    print("  warm path, parts (p50 ms): " + ", ".join(f"{k} {v}" for k, v in fast["fast_parts_p50_ms"].items()))
     print(json.dumps(out))
     return 0
 
 
 def fast_path(n: int) -> dict:
-    """From a Design-tab change to both legs' FAST results shown (the FastFinished event), warm vs cold.
+    """From a Design-tab change to both legs' FAST results shown (the FastFinished event), three ways.
 
-    Two tabs (each on its own viser server, one job manager) take the same designs in turn
-    (thigh_mass stepped by 20 g);
-    one warm-starts each leg from its previous FAST, the other searches cold. Each change is
-    timed from the Design panel's apply (the slider callback) to the run's FastFinished event,
-    the live debounce included. Both must give the same FAST for every design and leg.
+    Three tabs (each on its own viser server) take the same designs in turn (thigh_mass stepped by 20 g):
+    ``warm`` warm-starts each leg from its previous FAST on the pool of pre-started workers (the live path),
+    ``cold`` searches cold on the same pool, and ``old`` warm-starts on the previous path, a new worker
+    process per job (its own job manager). Each change is timed from the Design panel's apply (the slider
+    callback) to the run's FastFinished event, after every panel drew it, the live debounce included. The
+    warm path is split into its parts (medians): the design change's own redraw, the debounce, the run's
+    submission, then per leg the dispatch (queued to running in a worker), the compute in the worker and
+    the delivery of the result, and the drawing after the last leg's result. All three must give the same
+    FAST for every design and leg.
     """
     import threading
 
     import viser
 
+    from app.jobs import JobLimits, JobManager
     from app.scene.events import LEGS, FastFinished
     from app.scene.fast_runs import DEBOUNCE_S
     from app.scene.panels import build_panels
     from app.scene.session import Session
     from app.state import ExplorerState
 
-    state = ExplorerState()
+    pool = ExplorerState()
+    old = ExplorerState(jobs=JobManager(limits=JobLimits(reuse_workers=False)))
     tabs = {}
     servers = []
-    for mode in ("warm", "cold"):
+    for mode, state in (("warm", pool), ("cold", pool), ("old", old)):
         with contextlib.redirect_stdout(io.StringIO()):
             servers.append(viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False))
         session = Session(servers[-1], state)
         panels = build_panels(session)
-        panels.fast.runs.warm = mode == "warm"
+        panels.fast.runs.warm = mode != "cold"
         done = threading.Event()
-        session.events.subscribe(FastFinished, lambda _e, d=done: d.set())
-        tabs[mode] = (session, panels, done)
-    times: dict[str, list[float]] = {"warm": [], "cold": []}
+        shown: list[float] = []
+        session.events.subscribe(FastFinished, lambda _e, d=done, t=shown: (t.append(time.monotonic()), d.set()))
+        tabs[mode] = (session, panels, done, shown)
+    times: dict[str, list[float]] = {mode: [] for mode in tabs}
+    parts: dict[str, list[float]] = {}
     same = compared = 0
+    time.sleep(3.0)  # the pool's workers start with the tabs (prestart), as they do for a browser tab
     try:
-        for k in range(n + 1):  # the first change primes the warm tab's hints and is not counted
+        for k in range(n + 1):  # the first change primes the warm tabs' hints and is not counted
             value = round(0.5 + 0.02 * (k + 1), 3)
             got = {}
-            for mode, (_session, panels, done) in tabs.items():
+            for mode, (_session, panels, done, shown) in tabs.items():
                 done.clear()
-                t0 = time.perf_counter()
+                t0 = time.monotonic()
                 panels.design.apply("thigh_mass", value)
+                t_applied = time.monotonic()
                 if not done.wait(120):
                     raise RuntimeError(f"no FAST result within 120 s ({mode})")
-                if k:
-                    times[mode].append(time.perf_counter() - t0)
-                got[mode] = {leg: panels.fast.runs.results[leg].fast_s for leg in LEGS}
+                runs = panels.fast.runs
+                got[mode] = {leg: runs.results[leg].fast_s for leg in LEGS}
+                if not k:
+                    continue
+                times[mode].append(shown[-1] - t0)
+                if mode == "warm":
+                    st, lt = runs.stamps, runs.leg_timing
+                    received = max(st[f"{leg}.final"] for leg in LEGS)
+                    for name, v in (("redraw", t_applied - t0), ("to_schedule", st["changed"] - t0),
+                                    ("debounce", st["run"] - st["changed"]),
+                                    ("submit", st["submitted"] - st["run"]), ("draw", shown[-1] - received)):
+                        parts.setdefault(name, []).append(v)
+                    for leg in LEGS:
+                        for name, v in lt[leg].items():
+                            parts.setdefault(f"{leg}.{name}", []).append(v)
             for leg in LEGS:
                 compared += 1
-                same += got["warm"][leg] == got["cold"][leg]
+                same += got["warm"][leg] == got["cold"][leg] == got["old"][leg]
     finally:
-        for session, _panels, _done in tabs.values():
+        for session, _panels, _done, _shown in tabs.values():
             session.close()
-        state.jobs.shutdown()
+        pool.jobs.shutdown()
+        old.jobs.shutdown()
         for srv in servers:
             srv.stop()
-    w, c = np.array(times["warm"]), np.array(times["cold"])
+    p50 = {mode: float(np.percentile(v, 50)) for mode, v in times.items()}
     return {
-        "fast_changes": int(len(w)),
-        "fast_warm_p50_s": round(float(np.percentile(w, 50)), 3),
-        "fast_warm_p95_s": round(float(np.percentile(w, 95)), 3),
-        "fast_cold_p50_s": round(float(np.percentile(c, 50)), 3),
-        "fast_cold_p95_s": round(float(np.percentile(c, 95)), 3),
-        "fast_speedup_p50_cold_over_warm": round(float(np.percentile(c, 50) / np.percentile(w, 50)), 2),
+        "fast_changes": len(times["warm"]),
+        "fast_warm_p50_s": round(p50["warm"], 3),
+        "fast_warm_p95_s": round(float(np.percentile(times["warm"], 95)), 3),
+        "fast_cold_p50_s": round(p50["cold"], 3),
+        "fast_cold_p95_s": round(float(np.percentile(times["cold"], 95)), 3),
+        "fast_old_path_p50_s": round(p50["old"], 3),
+        "fast_old_path_p95_s": round(float(np.percentile(times["old"], 95)), 3),
+        "fast_speedup_p50_cold_over_warm": round(p50["cold"] / p50["warm"], 2),
+        "fast_speedup_p50_old_path_over_warm": round(p50["old"] / p50["warm"], 2),
+        "fast_parts_p50_ms": {name: round(1e3 * float(np.percentile(v, 50)), 1) for name, v in parts.items()},
         "fast_debounce_s": DEBOUNCE_S,
         "fast_identical": same,
         "fast_compared": compared,

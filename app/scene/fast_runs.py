@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import functools
 import threading
+import time
 from typing import Any
 
 from decart_kin.errors import DecartError
 from decart_kin.fast import FastResult
 
-from ..jobs import FastJobResult, client_key, fast_job
+from ..fast_jobs import FastJobResult, fast_job
+from ..jobs import client_key
 from .events import LEGS, DesignChanged, FastFinished, FastUpdated, LegName, SessionClosed
 from .session import Session
 
@@ -47,8 +49,18 @@ class FastRuns:
         self._progress: dict[LegName, float] = {}
         self.trials: dict[LegName, list[str]] = {leg: [] for leg in LEGS}  #: trial lines of the latest run
         self._timer: threading.Timer | None = None
+        self._changed: float | None = None
+        #: guards the run's state; taken after ``s.lock`` where both are held (never the other way round)
+        self._lock = threading.RLock()
+        #: ``time.monotonic()`` stamps of the latest run: ``changed`` (the last design change scheduling it),
+        #: ``run`` (the debounce over), ``submitted`` (both jobs queued), ``<leg>.final`` (that leg's outcome
+        #: reached the tab), ``finished`` (FastFinished published)
+        self.stamps: dict[str, float] = {}
+        #: each leg's job timing of the latest run (:meth:`app.jobs.Job.timing`: dispatch, compute, delivery)
+        self.leg_timing: dict[LegName, dict[str, float]] = {}
         s.events.subscribe(DesignChanged, lambda _: self.schedule())
         s.events.subscribe(SessionClosed, lambda _: self.close())
+        s.state.jobs.prestart()  # the pool's workers start now, not when this tab's first run needs them
 
     @property
     def finished(self) -> bool:
@@ -61,22 +73,28 @@ class FastRuns:
             return
         if self._timer is not None:
             self._timer.cancel()
+        self._changed = time.monotonic()
         self._timer = threading.Timer(self.debounce_s, self.run)
         self._timer.daemon = True
         self._timer.start()
 
     def run(self) -> int:
-        """Start a run of both legs on the tab's design (cancelling the previous run); returns its number."""
+        """Start a run of both legs on the tab's design (cancelling the previous run); returns its number.
+
+        The jobs are submitted without the session's lock (a design change's redraw may still hold it,
+        and the workers need not wait for it); the run's first update is drawn under the lock afterwards.
+        """
         s = self.s
-        with s.lock:
+        with self._lock:
             if s.closed:
                 return self.run_count
             jobs = s.state.jobs
+            t_run = time.monotonic()
+            self.run_count += 1  # first: the previous run's jobs, cancelled below, no longer reach the tab
+            run_no = self.run_count
             for job_id in self._jobs.values():
                 jobs.cancel(job_id)
             design = s.design
-            self.run_count += 1
-            run_no = self.run_count
             self.results = {leg: None for leg in LEGS}
             self.status = {leg: "queued" for leg in LEGS}
             self._progress = {}
@@ -84,6 +102,8 @@ class FastRuns:
             self.design_digest = design.digest()
             self.message = f"Running FAST (run {run_no}) on design {self.design_digest[:8]}…"
             self._jobs = {}
+            self.leg_timing = {}
+            self.stamps = {"changed": t_run if self._changed is None else self._changed, "run": t_run}
             for leg in LEGS:
                 try:  # any refusal stays in this tab: its message, never the timer thread's death
                     fn = fast_job(design, serial=(leg == "DecARt-S"), hint_s=self.hints.get(leg) if self.warm else None)
@@ -94,11 +114,16 @@ class FastRuns:
                 except DecartError as exc:  # JobRefused (this tab's cap, a full queue) or a design FAST refuses
                     self.status[leg] = "failed"
                     self.message = f"Warning: {leg}: {exc}"
-            self._publish(FastUpdated)
-            return run_no
+            self.stamps["submitted"] = time.monotonic()
+        with s.lock, self._lock:
+            if run_no == self.run_count and not s.closed and not self.finished:  # else its results were drawn
+                self._publish(FastUpdated)
+        return run_no
 
     def _on_job(self, leg: LegName, run_no: int, snap: dict[str, Any]) -> None:
-        with self.s.lock:
+        if run_no != self.run_count:  # an earlier run's job (cancelled by the run that replaced it)
+            return
+        with self.s.lock, self._lock:
             if run_no != self.run_count or self.s.closed:
                 return
             was_finished = self.finished
@@ -112,6 +137,9 @@ class FastRuns:
                 self.message = f"{leg}: {line}"
             if status == "failed":
                 self.message = f"Warning: {leg}: {snap['error']}"
+            if status in _FINAL:
+                self.leg_timing[leg] = dict(snap.get("timing") or {})
+                self.stamps[f"{leg}.final"] = time.monotonic()
             if status == "done":
                 job: FastJobResult = snap["result"]
                 self.results[leg] = job.result
@@ -121,6 +149,7 @@ class FastRuns:
                 if not self.message.startswith("Warning"):
                     self.message = f"FAST done (run {run_no})."
                 self._publish(FastFinished)
+                self.stamps["finished"] = time.monotonic()  # after every panel drew the results
             else:
                 self._publish(FastUpdated)
 
@@ -135,5 +164,7 @@ class FastRuns:
         """Cancel the pending live run and the running jobs."""
         if self._timer is not None:
             self._timer.cancel()
-        for job_id in self._jobs.values():
+        with self._lock:
+            job_ids = list(self._jobs.values())
+        for job_id in job_ids:
             self.s.state.jobs.cancel(job_id)

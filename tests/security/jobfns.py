@@ -8,6 +8,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import ClassVar
 
 
 @dataclass(frozen=True)
@@ -51,3 +52,10 @@ class Die:
     def __call__(self, progress: Callable[[float, str], None], cancel: threading.Event) -> dict:
         """Run in the worker."""
         os._exit(self.code)
+
+
+@dataclass(frozen=True)
+class SleepOnce(Sleep):
+    """A :class:`Sleep` whose worker is replaced after it (as an uploaded file's job's worker is)."""
+
+    retire_worker: ClassVar[bool] = True

@@ -1,0 +1,80 @@
+"""FAST jobs for :mod:`app.jobs`: a design's FAST as a picklable job function, and its typed result.
+
+A :class:`FastJob` carries the design as its design file (the worker re-reads it and checks the digest)
+and, for a warm start, the FAST of a nearby design (``hint_s``: same result as a cold search, fewer
+trials). It measures the time it spends in the search (:attr:`FastJobResult.compute_s`).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from decart_kin.design import Design, dumps
+from decart_kin.errors import InvalidInput
+from decart_kin.fast import FastParams, FastResult
+
+Progress = Callable[[float, str], None]
+
+
+@dataclass(frozen=True)
+class FastJobResult:
+    """What a FAST job returns: the typed result and the design it is for."""
+
+    result: FastResult
+    design_digest: str
+    serial: bool
+    compute_s: float = 0.0  #: time spent reading the design, building the leg and searching, in the worker [s]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON object of the API (``FastResult.to_dict()`` plus ``serial`` and ``design_digest``)."""
+        out = self.result.to_dict()
+        out.setdefault("serial", self.serial)
+        out["design_digest"] = self.design_digest
+        return out
+
+
+def fast_params(params: Mapping[str, Any] | None) -> FastParams:
+    """:meth:`FastParams.from_mapping` (the one parser, shared with the CLI): errors name key, value and range."""
+    return FastParams.from_mapping(params)
+
+
+@dataclass(frozen=True)
+class FastJob:
+    """A picklable FAST job: the design travels as its design file (the process boundary is an edge)."""
+
+    design_toml: str
+    design_digest: str
+    serial: bool
+    params: FastParams
+    hint_s: float | None = None  #: warm start: the FAST [s] of a nearby design (same result as a cold search)
+
+    def __call__(self, progress: Progress, cancel: threading.Event) -> FastJobResult:
+        """Run :func:`decart_kin.fast.fast_for_design` (in the worker process)."""
+        from decart_kin.design import loads
+        from decart_kin.fast import fast_for_design
+
+        t0 = time.perf_counter()
+        design = loads(self.design_toml, source="job design")
+        if design.digest() != self.design_digest:
+            raise InvalidInput("the job's design did not survive the trip to the worker (digest differs)")
+        res = fast_for_design(design, serial=self.serial, params=self.params, progress=progress, cancel=cancel,
+                              hint_s=self.hint_s)
+        return FastJobResult(result=res, design_digest=self.design_digest, serial=self.serial,
+                             compute_s=time.perf_counter() - t0)
+
+
+def fast_job(design: Design, serial: bool, params: Mapping[str, Any] | FastParams | None = None,
+             hint_s: float | None = None) -> FastJob:
+    """A FAST job on ``design``; bad or too costly parameters are refused here (InvalidInput), not in the worker."""
+    from decart_kin.fast.params import check_work
+
+    fp = params if isinstance(params, FastParams) else fast_params(params)
+    check_work(fp)
+    return FastJob(design_toml=dumps(design), design_digest=design.digest(), serial=serial, params=fp, hint_s=hint_s)
+
+
+__all__ = ["FastJob", "FastJobResult", "fast_job", "fast_params"]
