@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import itertools
 import logging
+import queue
 import threading
 import time
 import uuid
@@ -155,11 +156,19 @@ class JobManager:
         self._warm = False  #: keep a started worker in every slot (after prestart() or the first job)
         self._seq = itertools.count()
         self._listeners: dict[str, list[Callable[[dict], None]]] = {}
+        self._notices: queue.SimpleQueue[tuple[list[Callable[[dict], None]], dict[str, Any]] | None] = \
+            queue.SimpleQueue()  #: cancel's listener calls, made by a thread of their own (cancel never waits)
         self._slots = [_Slot(k) for k in range(max(1, self.limits.workers))]
         self._threads = [threading.Thread(target=self._serve, args=(slot,), name=f"decart-jobs-{slot.index}",
                                           daemon=True) for slot in self._slots]
+        self._threads.append(threading.Thread(target=self._deliver, name="decart-jobs-notices", daemon=True))
         for t in self._threads:
             t.start()
+
+    def _deliver(self) -> None:
+        """Call the listeners of cancelled jobs, in order, until shutdown."""
+        while (item := self._notices.get()) is not None:
+            self._call(*item)
 
     def prestart(self) -> None:
         """Start the worker processes now (in the background), so the first job does not wait for one."""
@@ -397,8 +406,9 @@ class JobManager:
     def cancel(self, job_id: str) -> dict[str, Any] | None:
         """Cancel a job: it reads ``cancelled`` at once; a running job's worker is SIGKILLed. None when unknown.
 
-        Answers without waiting: the killed process's memory is freed by the system as it exits, and the
-        slot's thread reaps it and starts the next worker.
+        Answers without waiting for anything (safe on an event loop): the killed process's memory is freed
+        by the system as it exits, the slot's thread reaps it and starts the next worker, and the job's
+        listeners hear of the cancel from the manager's notice thread.
         """
         with self._lock:
             job = self._jobs.get(job_id)
@@ -417,7 +427,8 @@ class JobManager:
                 worker.kill()
             snap, listeners = job.snapshot(), list(self._listeners.get(job.id, ()))
             self._prune()
-        self._call(listeners, snap)
+        if listeners:
+            self._notices.put((listeners, snap))
         return snap
 
     def wait(self, job_id: str, timeout_s: float = 60.0) -> dict[str, Any] | None:
@@ -442,6 +453,7 @@ class JobManager:
             workers = [s.worker for s in self._slots if s.worker is not None]
         for w in workers:
             w.kill()
+        self._notices.put(None)
         for t in self._threads:
             t.join(timeout=5.0)
 

@@ -4,9 +4,13 @@ Starts the explorer's API (uvicorn, one worker, no 3D scene) on 127.0.0.1 and a 
 idle baseline (one client, IK requests), then runs ``--clients`` threads for ``--seconds`` mixing IK,
 rods, design PUT/GET, FAST jobs (start, poll, cancel). Reports requests served, latency percentiles
 (and p95 under load over the idle baseline's p95, the same requests in the same run), responses by
-class, the cancel latency under load and on the idle server (a running job each time), and the
-server's RSS at the start and the end (after a warm-up); the RSS may
-grow by at most ``--rss-bound-mb``. The last line is one JSON object. Only ever talks to 127.0.0.1.
+class, the cancel latency under load and on the idle server (a running job each time; on the idle server
+also until the job's worker process is gone), and the server's RSS at the start and the end (after a
+warm-up); the RSS may
+grow by at most ``--rss-bound-mb``. A probe (a process of its own) cancels a running job on a job manager
+of its own every ~0.5 s, idle and during the soak, timing ``JobManager.cancel`` and the end of the job's worker
+(which a client of the server cannot see); the load averages are reported with it. The last line is one
+JSON object. Only ever talks to 127.0.0.1.
 
     python bench/soak.py [--seconds 30] [--clients 8] [--rss-bound-mb 60]
 """
@@ -15,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import random
 import socket
 import subprocess
@@ -23,6 +28,7 @@ import threading
 import time
 from collections import Counter
 from pathlib import Path
+from typing import Any
 
 import httpx
 import numpy as np
@@ -127,9 +133,25 @@ def _baseline(base: str, n: int) -> list[float]:
     return times
 
 
-def _idle_cancels(base: str, n: int) -> list[float]:
-    """DELETE of a running FAST job on the otherwise idle server [s] (the cancel baseline)."""
-    times = []
+def _worker_pids(server: psutil.Process) -> set[int]:
+    """The live job workers of the server (children of its fork server, itself a child of the server)."""
+    out = set()
+    for fork_server in server.children():
+        for w in fork_server.children():
+            try:
+                if w.status() != psutil.STATUS_ZOMBIE:
+                    out.add(w.pid)
+            except psutil.NoSuchProcess:
+                pass
+    return out
+
+
+def _idle_cancels(base: str, n: int, server: psutil.Process) -> tuple[list[float], list[float]]:
+    """DELETE of a running FAST job on the otherwise idle server: (answer [s], answer to its worker gone [s]).
+
+    The server is idle, so the one worker that ends after the DELETE is the job's.
+    """
+    answers, gone = [], []
     with httpx.Client(headers={"origin": base}) as http:
         for _ in range(n):
             job = http.post(base + "/api/fast", json=SLOW_FAST, timeout=30).json()["id"]
@@ -138,12 +160,79 @@ def _idle_cancels(base: str, n: int) -> list[float]:
                 if time.time() > deadline:
                     raise SystemExit("soak: a FAST job never started")
                 time.sleep(0.02)
+            before = _worker_pids(server)
             t0 = time.perf_counter()
             status = http.delete(f"{base}/api/fast/{job}", timeout=30).json()["status"]
-            times.append(time.perf_counter() - t0)
+            answers.append(time.perf_counter() - t0)
             if status != "cancelled":
                 raise SystemExit(f"soak: a cancelled job reads {status!r}")
-    return times
+            while before <= _worker_pids(server) and time.perf_counter() - t0 < 30:
+                time.sleep(0.001)
+            gone.append(time.perf_counter() - t0)
+            time.sleep(0.3)  # the pool starts the replacement
+    return answers, gone
+
+
+def cancel_probe(seconds: float, out: Any) -> None:
+    """Cancel a running FAST job every ~0.5 s for ``seconds`` on a job manager of this process's own.
+
+    Puts ``(answers, gone)`` [s] on ``out``: how long ``JobManager.cancel`` took (the job reads ``cancelled``
+    when it returns) and how long until the job's worker process had ended (its memory is the system's
+    again), which a client of the server cannot see. Runs in a process of its own, so the soak's client
+    threads do not slow its clock readings.
+    """
+    from app.jobs import JobLimits, JobManager, fast_job
+    from decart_kin.design import default_design
+
+    deadline = time.time() + seconds
+    answers: list[float] = []
+    gone: list[float] = []
+    jm = JobManager(limits=JobLimits(workers=1))
+    fn = fast_job(default_design(), False, SLOW_FAST["params"])
+    try:
+        while time.time() < deadline:
+            job = jm.submit("fast", "probe", fn)
+            while jm.get(job)["status"] != "running" or not jm.worker_pids():
+                time.sleep(0.005)
+            time.sleep(0.1)  # well into the job
+            pid = jm.worker_pids()[0]
+            t0 = time.perf_counter()
+            snap = jm.cancel(job)
+            answers.append(time.perf_counter() - t0)
+            if snap is None or snap["status"] != "cancelled":
+                raise SystemExit(f"soak: a cancelled probe job reads {snap and snap['status']!r}")
+            try:
+                while psutil.Process(pid).status() != psutil.STATUS_ZOMBIE:
+                    time.sleep(0.001)
+            except psutil.NoSuchProcess:
+                pass
+            gone.append(time.perf_counter() - t0)
+            time.sleep(0.4)
+    finally:
+        jm.shutdown()
+        out.put((answers, gone))
+
+
+class CancelProbe:
+    """:func:`cancel_probe` in a spawned process; :meth:`result` waits for its figures."""
+
+    def __init__(self, seconds: float):
+        import multiprocessing
+
+        ctx = multiprocessing.get_context("spawn")
+        self._out = ctx.Queue()
+        self._proc = ctx.Process(target=cancel_probe, args=(seconds, self._out))
+        self._proc.start()
+
+    def result(self, timeout_s: float) -> tuple[list[float], list[float]]:
+        """``(answers, gone)`` [s] once the probe has ended."""
+        answers, gone = self._out.get(timeout=timeout_s)
+        self._proc.join(10)
+        return answers, gone
+
+
+def _ms(values: list[float], q: float) -> float | None:
+    return round(float(np.percentile(values, q)) * 1000, 2) if values else None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -165,15 +254,22 @@ def main(argv: list[str] | None = None) -> int:
         warm = Client(base, time.time() + min(5.0, args.seconds), seed=0)  # imports, caches, the fork server
         warm.run()
         base_t = _baseline(base, args.baseline)
-        idle_cancel = _idle_cancels(base, max(1, min(5, args.baseline)))
+        server = psutil.Process(proc.pid)
+        idle_answer, idle_gone = _idle_cancels(base, max(1, min(5, args.baseline)), server)
+        probe_idle = CancelProbe(4.0).result(120)
+        load_idle = os.getloadavg()
         rss_start = _rss_mb(proc)
         deadline = time.time() + args.seconds
         clients = [Client(base, deadline, seed=k + 1) for k in range(args.clients)]
+        probe = CancelProbe(args.seconds)
         t0 = time.time()
         for c in clients:
             c.start()
+        time.sleep(min(args.seconds, 15.0))
+        load_soak = os.getloadavg()
         for c in clients:
             c.join(args.seconds + 120)
+        probe_load = probe.result(120)
         wall = time.time() - t0
         time.sleep(1.0)  # let the last job processes end
         rss_end = _rss_mb(proc)
@@ -206,7 +302,16 @@ def main(argv: list[str] | None = None) -> int:
         "ratio_ik_p95_loaded_over_idle": None if ik_p95 is None else round(ik_p95 / base_p95, 2),
         "cancels": int(len(cancels)),
         "cancel_p95_ms": round(float(np.percentile(cancels, 95)), 2) if len(cancels) else None,
-        "idle_cancel_max_ms": round(max(idle_cancel) * 1000, 2),
+        "idle_cancel_max_ms": _ms(idle_answer, 100),
+        "idle_cancel_p50_ms": _ms(idle_answer, 50),
+        "idle_cancel_gone_max_ms": _ms(idle_gone, 100),
+        "probe_idle_cancel_p95_ms": _ms(probe_idle[0], 95),
+        "probe_idle_gone_p95_ms": _ms(probe_idle[1], 95),
+        "probe_load_cancel_p95_ms": _ms(probe_load[0], 95),
+        "probe_load_gone_p95_ms": _ms(probe_load[1], 95),
+        "probe_load_cancels": len(probe_load[0]),
+        "loadavg_idle_phase": [round(x, 2) for x in load_idle],
+        "loadavg_soak": [round(x, 2) for x in load_soak],
         "rss_start_mb": round(rss_start, 1),
         "rss_end_mb": round(rss_end, 1),
         "rss_growth_mb": round(rss_end - rss_start, 1),
@@ -217,9 +322,14 @@ def main(argv: list[str] | None = None) -> int:
     print(f"soak: {out['requests']} requests in {out['seconds']} s from {args.clients} clients "
           f"({out['requests_per_s']}/s); statuses {out['by_status']}; p95 {out['p95_ms']} ms "
           f"(IK {out['ik_p95_ms']} ms loaded vs {out['idle_ik_p95_ms']} ms idle); cancel p95 "
-          f"{out['cancel_p95_ms']} ms over {out['cancels']} cancels (idle: at most {out['idle_cancel_max_ms']} ms); "
+          f"{out['cancel_p95_ms']} ms over {out['cancels']} cancels (idle: at most {out['idle_cancel_max_ms']} ms, "
+          f"worker gone at most {out['idle_cancel_gone_max_ms']} ms after the DELETE); "
           f"RSS {out['rss_start_mb']} -> "
           f"{out['rss_end_mb']} MiB (bound +{args.rss_bound_mb} MiB)")
+    print(f"cancel in-process (JobManager.cancel answered / its worker gone), p95: idle "
+          f"{out['probe_idle_cancel_p95_ms']} / {out['probe_idle_gone_p95_ms']} ms; under the soak's load "
+          f"{out['probe_load_cancel_p95_ms']} / {out['probe_load_gone_p95_ms']} ms over {out['probe_load_cancels']} "
+          f"cancels (load average {out['loadavg_idle_phase'][0]} idle phase, {out['loadavg_soak'][0]} in the soak)")
     print(json.dumps(out))
     return 0 if out["errors_5xx"] == 0 and out["rss_flat"] and alive else 1
 

@@ -193,7 +193,9 @@ def fast_path(n: int) -> dict:
     times: dict[str, list[float]] = {mode: [] for mode in tabs}
     parts: dict[str, list[float]] = {}
     same = compared = 0
-    time.sleep(3.0)  # the pool's workers start with the tabs (prestart), as they do for a browser tab
+    deadline = time.monotonic() + 120  # the pool's workers start with the tabs (prestart), as for a browser tab
+    while len(pool.jobs.worker_pids()) < pool.jobs.limits.workers and time.monotonic() < deadline:
+        time.sleep(0.05)
     try:
         for k in range(n + 1):  # the first change primes the warm tabs' hints and is not counted
             value = round(0.5 + 0.02 * (k + 1), 3)

@@ -18,7 +18,7 @@ from decart_kin.jsonable import jsonable
 from ..fast_upload import ModelUpload, fast_file_job
 from ..jobs import FastJobResult, Status, client_key, fast_job, fast_params
 from ..state import ExplorerState
-from .deps import State
+from .deps import State, get_state
 from .errors import BadInput
 
 router = APIRouter(tags=["fast"])
@@ -104,8 +104,13 @@ def get_fast(job_id: str, state: State) -> JobOut:
 
 
 @router.delete("/fast/{job_id}", response_model=JobOut, operation_id="cancel_fast")
-def cancel_fast(job_id: str, state: State) -> JobOut:
-    """Cancel a FAST job: it reads ``cancelled`` from now on (a finished job is left as it is)."""
+async def cancel_fast(job_id: str, request: Request) -> JobOut:
+    """Cancel a FAST job: it reads ``cancelled`` from now on (a finished job is left as it is).
+
+    Runs on the event loop (no thread-pool hop, no dependency in a thread): :meth:`JobManager.cancel` never
+    waits, so the answer does not queue behind other requests' work.
+    """
+    state = get_state(request)
     _job(state, job_id)
     snap = state.jobs.cancel(job_id)
     return job_out(snap if snap is not None else _job(state, job_id))
