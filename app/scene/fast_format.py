@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -50,8 +51,11 @@ def _fmt(v: float | None, spec: str) -> str:
     return "–" if v is None else format(float(v), spec)
 
 
-def results_table(results: Mapping[LegName, FastResult | None], status: Mapping[LegName, str]) -> str:
-    """A markdown table: FAST, swing length, apex, walking velocity, limiting factor and status per leg."""
+def results_table(results: Mapping[Any, FastResult | None], status: Mapping[Any, str]) -> str:
+    """A markdown table: FAST, swing length, apex, walking velocity, limiting factor and status per leg.
+
+    The legs are DecARt and DecARt-S, and any other leg (an uploaded robot) by its name.
+    """
     cols = list(results)
     rows = (
         ("FAST [s]", lambda r: r.fast_s, ".3f"),

@@ -5,7 +5,8 @@ The runs are :class:`~app.scene.fast_runs.FastRuns`, the replay on the leg is
 :mod:`app.scene.fast_format`; this module is the GUI that draws their events. The folder "Why FAST stops here"
 shows, for the chosen leg, the fastest passing and the first failing trial: each
 joint's torque and speed against its limits and the foot velocity error against its
-bound (:mod:`app.scene.fast_chart`).
+bound (:mod:`app.scene.fast_chart`). The folder "Add a robot" (:mod:`app.scene.fast_robot`) measures an
+uploaded URDF/MJCF leg and adds it as a column of the table and a choice of the chart.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from .events import LEGS, AnimationStopped, FastFinished, FastUpdated, LegName
 from .fast_chart import charts
 from .fast_format import limiting_text, results_table, trial_lines
 from .fast_replay import REPLAY_SPEEDS, FastReplay
+from .fast_robot import RobotRow
 from .fast_runs import FastRuns
 from .session import Session
 
@@ -57,6 +59,9 @@ class FastPanel:
             self.chart_note = g.add_markdown("Run FAST to see what limits the swing.")
         self.charts: list[viser.GuiUplotHandle] = []
         self._chart_results: dict[LegName, FastResult | None] = {}
+        self._results: dict[str, FastResult | None] = {str(k): v for k, v in self.runs.results.items()}
+        self._status: dict[str, str] = {}
+        self.robot = RobotRow(s, self._on_robot)
         self.b_run.on_click(lambda _: self._run())
         self.live.on_update(lambda _: setattr(self.runs, "live", bool(self.live.value)))
         self.play.on_update(lambda _: self._on_play())
@@ -76,7 +81,28 @@ class FastPanel:
         self.progress.value = 100.0 * e.progress  # type: ignore[misc]  # viser's setter
         self.message.content = e.message
         self.trial_log.content = trial_lines(e.trials)
-        self.table.content = results_table(e.results, e.status)
+        self._results = {str(k): v for k, v in e.results.items()}
+        self._status = {str(k): v for k, v in e.status.items()}
+        self._draw_table()
+
+    def _draw_table(self) -> None:
+        """The results table: DecARt, DecARt-S and, once added, the uploaded robot's column."""
+        results, status = dict(self._results), dict(self._status)
+        r = self.robot
+        if r.name:
+            results[r.name], status[r.name] = r.result, r.status
+        self.table.content = results_table(results, status)
+
+    def _on_robot(self) -> None:
+        """The uploaded robot's run changed: its column, and its entry in the chart's leg choice."""
+        with self.s.lock:
+            self._draw_table()
+            name = self.robot.name
+            options = (*LEGS, name) if name else LEGS
+            if tuple(self.chart_leg.options) != options:
+                self.chart_leg.options = options  # type: ignore[assignment]  # a robot's name beside the legs
+            if name and self.robot.result is not None and str(self.chart_leg.value) == name:
+                self._draw_charts()
 
     def _on_finished(self, e: FastFinished) -> None:
         self._chart_results = dict(e.results)
@@ -89,7 +115,8 @@ class FastPanel:
                 c.remove()
             self.charts = []
             leg = str(self.chart_leg.value)
-            result = self._chart_results.get(leg)  # type: ignore[call-overload]
+            result = (self.robot.result if leg == self.robot.name and leg
+                      else self._chart_results.get(leg))  # type: ignore[call-overload]
             if result is None:
                 self.chart_note.content = f"No FAST result for {leg} yet."
                 return

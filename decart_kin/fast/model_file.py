@@ -110,10 +110,11 @@ def check_mass_matrix(model, q: np.ndarray, names: tuple[str, ...], source: str)
 
 
 def check_urdf_inertials(data: bytes, source: str) -> None:
-    """Refuse a URDF ``<inertial>`` with a mass <= 0 or a non-numeric / non-finite mass or inertia.
+    """Refuse a URDF ``<inertial>`` with a mass < 0, a mass 0 with an inertia, or non-numeric / non-finite values.
 
     urdfdom drops an inertia it cannot parse (NaN, inf) with a printed warning and loads zeros, so
-    the file is checked here first. A link without ``<inertial>`` is a massless frame link (allowed).
+    the file is checked here first. A link without ``<inertial>``, or with mass 0 and a zero inertia (how
+    ``decart`` writes its frame links, as :mod:`decart_kin.urdf_safe` accepts), is a massless frame link.
     The file has no DTD or entities (:func:`read_model_file` refused them).
     """
     import xml.etree.ElementTree as ET
@@ -130,16 +131,18 @@ def check_urdf_inertials(data: bytes, source: str) -> None:
             m = _number(text)
             if m is None or not math.isfinite(m):
                 raise InvalidModelFile(f"{source}: link {name!r} has mass {text!r}; a finite number > 0 kg is needed")
-            if m <= 0:
-                raise InvalidModelFile(f"{source}: link {name!r} has mass {m:g} kg; a body's mass must be > 0 kg "
-                                       f"(a massless frame link has no <inertial>)")
             inertia = inertial.find("inertia")
+            values = []
             for key in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
                 raw = None if inertia is None else inertia.get(key)
                 v = _number(raw)
                 if v is None or not math.isfinite(v):
                     raise InvalidModelFile(f"{source}: link {name!r} has inertia {key}={raw!r}; finite numbers "
                                            f"are needed")
+                values.append(v)
+            if m < 0 or (m == 0 and any(values)):
+                raise InvalidModelFile(f"{source}: link {name!r} has mass {m:g} kg; a body's mass must be > 0 kg "
+                                       f"(a massless frame link has no <inertial>, or mass 0 with a zero inertia)")
 
 
 def check_mjcf_bodies(spec, source: str) -> None:
