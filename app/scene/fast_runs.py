@@ -22,7 +22,7 @@ from ..jobs import client_key
 from .events import LEGS, DesignChanged, FastFinished, FastUpdated, LegName, SessionClosed
 from .session import Session
 
-DEBOUNCE_S = 0.15  #: live mode waits this long after the last design change before re-running
+DEBOUNCE_S = 0.1  #: live mode runs this long after the start of the last design change (unless another comes) [s]
 _FINAL = ("done", "failed", "cancelled")
 
 
@@ -68,13 +68,18 @@ class FastRuns:
         return all(self.status.get(leg) in _FINAL for leg in self._jobs)
 
     def schedule(self) -> None:
-        """With ``live``, run after ``debounce_s`` without a further design change."""
+        """With ``live``, run ``debounce_s`` after the design change (unless a further one comes first).
+
+        The wait counts from the start of the change (:attr:`Session.design_set_s`), so it overlaps the
+        scene's redraw of the new design instead of starting after it.
+        """
         if not self.live:
             return
         if self._timer is not None:
             self._timer.cancel()
-        self._changed = time.monotonic()
-        self._timer = threading.Timer(self.debounce_s, self.run)
+        now = time.monotonic()
+        self._changed = min(now, self.s.design_set_s) if self.s.design_set_s > 0 else now
+        self._timer = threading.Timer(max(0.0, self.debounce_s - (now - self._changed)), self.run)
         self._timer.daemon = True
         self._timer.start()
 

@@ -62,6 +62,7 @@ class Session:
         self.q: tuple[float, ...] = self.requested.solve(self.design)
         self.last: PoseUpdate | None = None
         self.design_changes = 0  #: designs set since the tab opened
+        self.design_set_s = 0.0  #: ``time.monotonic()`` when the latest :meth:`set_design` began (before the redraw)
 
         self.gizmo = self.scene.add_transform_controls(
             "/foot_target", scale=0.18, line_width=3.0, depth_test=False, opacity=0.9
@@ -297,6 +298,7 @@ class Session:
         :class:`~app.scene.events.DesignChanged` before the new pose.
         """
         with self.lock:
+            self.design_set_s = time.monotonic()
             self._end_animation(finished=False)
             self.design = design
             self.design_changes += 1
