@@ -31,13 +31,14 @@ def _last_json(args: list[str], timeout_s: float = 240) -> dict:
         (["bench/ui_latency.py", "--n", "30", "--fast-n", "1"], ["p95_ms", "speedup_p95_vs_stock", "fast_identical",
                                                             "fast_speedup_p50_old_path_over_warm"]),
         (["bench/fast_bench.py", "--repeat", "1"], ["legs"]),
+        (["bench/fast_sensitivity.py"], ["rows", "wall_s"]),
         (["bench/study_bench.py", "--n", "1"], ["points_per_s_1_worker", "scaling_efficiency"]),
         (["bench/soak.py", "--seconds", "3", "--clients", "2", "--baseline", "5"],
          ["requests", "errors_5xx", "rss_growth_mb", "idle_cancel_max_ms", "idle_cancel_gone_max_ms",
           "probe_load_gone_p95_ms"]),
         (["bench/ui_load.py", "--runs", "1"], ["median_s", "baseline_median_s"]),
     ],
-    ids=["ik", "rods", "ui", "fast", "study", "soak", "ui_load"],
+    ids=["ik", "rods", "ui", "fast", "fast_sensitivity", "study", "soak", "ui_load"],
 )
 def test_benchmark_runs_and_prints_its_json_figures(args, keys):
     figures = _last_json(args)
