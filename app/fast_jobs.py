@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -17,7 +17,7 @@ from decart_kin.design import Design, dumps
 from decart_kin.errors import InvalidInput
 from decart_kin.fast import FastParams, FastResult
 
-Progress = Callable[[float, str], None]
+from .job_types import Progress
 
 
 @dataclass(frozen=True)

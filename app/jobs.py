@@ -16,6 +16,7 @@ browser tab or an API address) has at most ``max_per_client`` jobs queued or run
 most recent finished jobs are kept: the table never holds more than ``workers + max_queued + keep`` jobs.
 A refused submission raises :class:`JobRefused` (answered 429 with a JSON message).
 """
+
 from __future__ import annotations
 
 import itertools
@@ -26,109 +27,14 @@ import time
 import uuid
 from collections import OrderedDict, deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from typing import Any, Literal
-
-from decart_kin.errors import DecartError
+from dataclasses import dataclass
+from typing import Any
 
 from . import job_worker
 from .fast_jobs import FastJob, FastJobResult, fast_job, fast_params
+from .job_types import FINISHED, Job, JobFn, JobLimits, JobRefused, Status, client_key
 
 log = logging.getLogger("decart.jobs")
-
-Status = Literal["queued", "running", "done", "failed", "cancelled"]
-FINISHED: tuple[Status, ...] = ("done", "failed", "cancelled")
-Progress = Callable[[float, str], None]
-#: A job's function: picklable, called in the worker as ``fn(progress, cancel)``.
-JobFn = Callable[[Progress, threading.Event], Any]
-
-
-@dataclass(frozen=True)
-class JobLimits:
-    """Bounds of a :class:`JobManager` (defaults suit a 2-core machine)."""
-
-    workers: int = 2  #: jobs running at once (one process each)
-    max_queued: int = 16  #: jobs waiting for a worker
-    max_per_client: int = 4  #: jobs queued or running per client (browser tab or API address)
-    keep: int = 200  #: finished jobs kept for reading
-    time_limit_s: float = 300.0  #: a running job is killed after this long [s]
-    memory_limit_bytes: int = 3 * 1024**3  #: address space of a worker process [bytes]
-    #: keep workers between jobs (pre-started, imports and caches warm); False: a new process per job
-    reuse_workers: bool = True
-    recycle_rss_bytes: int = 768 * 1024**2  #: a worker whose resident memory grew past this is replaced [bytes]
-    recycle_after_jobs: int = 500  #: a worker is replaced after this many jobs
-
-
-class JobRefused(DecartError):
-    """A job was not accepted: the queue or the client's cap is full (HTTP 429).
-
-    Attributes:
-        status_code: 429. field: ``"job"``. limit: the cap that was reached.
-    """
-
-    def __init__(self, message: str, limit: int):
-        self.status_code = 429
-        self.field = "job"
-        self.limit = limit
-        super().__init__(message)
-
-
-@dataclass
-class Job:
-    """One background run; read it through :meth:`snapshot` (a copy taken under the manager's lock)."""
-
-    id: str
-    kind: str
-    label: str
-    client: str
-    fn: JobFn = field(repr=False)
-    status: Status = "queued"
-    progress: float = 0.0
-    message: str = "queued"
-    result: Any = None  #: what the job's function returned (a typed result, e.g. FastJobResult)
-    error: str | None = None
-    created_s: float = field(default_factory=time.time)
-    started_s: float | None = None
-    finished_s: float | None = None
-    seq: int = 0
-    worker: job_worker.Worker | None = field(default=None, repr=False)  #: the worker running it, while it runs
-    #: ``time.monotonic()`` stamps: submitted, sent to a worker, started and ended there, outcome received
-    stamps: dict[str, float] = field(default_factory=dict, repr=False)
-
-    def snapshot(self) -> dict[str, Any]:
-        """The job's public fields (no worker, no function), with ``timing``: where its time went [s]."""
-        return {
-            "id": self.id,
-            "kind": self.kind,
-            "label": self.label,
-            "status": self.status,
-            "progress": self.progress,
-            "message": self.message,
-            "result": self.result,
-            "error": self.error,
-            "elapsed_s": (self.finished_s or time.time()) - self.created_s,
-            "timing": self.timing(),
-        }
-
-    def timing(self) -> dict[str, float]:
-        """Durations known so far [s].
-
-        ``dispatch_s``: submitted to running in a worker; ``compute_s``: in the worker (``compute_cpu_s``: the
-        worker's CPU time of it); ``delivery_s``: the worker's end to its outcome read by the server.
-        """
-        st, out = self.stamps, {}
-        for name, a, b in (("dispatch_s", "submitted", "started"), ("compute_s", "started", "ended"),
-                           ("delivery_s", "ended", "received")):
-            if a in st and b in st:
-                out[name] = st[b] - st[a]
-        if "cpu" in st:
-            out["compute_cpu_s"] = st["cpu"]
-        return out
-
-    @property
-    def finished(self) -> bool:
-        """Whether the job is done, failed or cancelled (its status never changes again)."""
-        return self.status in FINISHED
 
 
 @dataclass
@@ -138,6 +44,7 @@ class _Slot:
     index: int
     worker: job_worker.Worker | None = None
     jobs_run: int = 0
+    busy: bool = False  #: a job was taken from the queue and has not ended yet
 
 
 class JobManager:
@@ -151,7 +58,6 @@ class JobManager:
         self._wake = threading.Condition(self._lock)
         self._jobs: OrderedDict[str, Job] = OrderedDict()
         self._queue: deque[str] = deque()
-        self._running = 0
         self._closed = False
         self._warm = False  #: keep a started worker in every slot (after prestart() or the first job)
         self._seq = itertools.count()
@@ -191,8 +97,9 @@ class JobManager:
             if self._closed:
                 raise JobRefused("the job manager is shut down", 0)
             if len(self._queue) >= lim.max_queued:
+                running = sum(sl.busy for sl in self._slots)
                 raise JobRefused(
-                    f"the job queue is full ({len(self._queue)} jobs waiting, {self._running} running; "
+                    f"the job queue is full ({len(self._queue)} jobs waiting, {running} running; "
                     f"at most {lim.max_queued} may wait): try again when one has finished", lim.max_queued)
             mine = sum(1 for j in self._jobs.values() if j.client == client and not j.finished)
             if mine >= lim.max_per_client:
@@ -230,14 +137,19 @@ class JobManager:
                     break
                 job = self._jobs[self._queue.popleft()] if self._queue else None
                 if job is not None:
-                    self._running += 1
+                    slot.busy = True
                     job.status, job.message, job.started_s = "running", "starting", time.time()
             if job is not None:
                 self._notify(job)
             if slot.worker is None and not self._start_worker(slot, job):
                 continue
             if job is not None:
-                self._run(slot, job)
+                try:
+                    self._run(slot, job)
+                except Exception as exc:  # never lose the slot: the job fails, the worker is replaced
+                    log.exception("job %s: the pool's bookkeeping failed", job.id)
+                    self._discard(slot)
+                    self._finish(slot, job, "failed", error=f"the job failed in the pool: {type(exc).__name__}")
         with self._lock:
             worker, slot.worker = slot.worker, None
         if worker is not None:
@@ -250,7 +162,7 @@ class JobManager:
         except Exception as exc:  # the server stays up: the job fails, the next one tries again
             log.exception("starting a job worker failed")
             if job is not None:
-                self._finish(job, "failed", error=f"the job could not start: {type(exc).__name__}: {exc}")
+                self._finish(slot, job, "failed", error=f"the job could not start: {type(exc).__name__}: {exc}")
             else:
                 time.sleep(1.0)  # an idle slot retries later, not in a tight loop
             return False
@@ -273,11 +185,11 @@ class JobManager:
                     return  # the job failed (no worker could start)
             worker = slot.worker
             if worker is None:  # shut down meanwhile
-                self._finish(job, "failed", error="the job manager is shut down")
+                self._finish(slot, job, "failed", error="the job manager is shut down")
                 return
             with self._lock:
                 if job.finished:  # cancelled while its worker was starting: the worker stays for the next job
-                    self._running -= 1
+                    slot.busy = False
                     self._wake.notify_all()
                     return
                 job.worker = worker
@@ -287,17 +199,20 @@ class JobManager:
             except (OSError, EOFError):
                 continue
             except Exception as exc:  # e.g. a function that cannot be pickled: the job fails, not the server
-                self._finish(job, "failed", error=f"the job could not start: {type(exc).__name__}: {exc}")
+                self._finish(slot, job, "failed", error=f"the job could not start: {type(exc).__name__}: {exc}")
                 return
             outcome = self._relay(worker, job)
             break
         slot.jobs_run += 1
-        if outcome is None or self._retire(slot, job, outcome):
+        if outcome is None:  # killed (cancel) or died: reap it first, for its exit code
             code = self._discard(slot)
-            if outcome is None:
-                outcome = ("failed", {"error": f"the worker process ended without a result (exit code {code}"
-                                               f"{': out of memory?' if code in (-9, 137) else ''})"})
-        self._finish(job, outcome[0], **outcome[1])
+            self._finish(slot, job, "failed", error=f"the worker process ended without a result (exit code {code}"
+                                              f"{': out of memory?' if code in (-9, 137) else ''})")
+            return
+        retire = self._retire(slot, job, outcome)
+        self._finish(slot, job, outcome[0], **outcome[1])  # the result first; a retired worker is reaped after
+        if retire:
+            self._discard(slot)
 
     def _relay(self, worker: job_worker.Worker, job: Job) -> tuple[Status, dict[str, Any]] | None:
         """A job's messages into the job, until its outcome (None: the worker ended or was killed)."""
@@ -315,6 +230,10 @@ class JobManager:
                 kind, *payload = conn.recv()
             except (EOFError, OSError):  # the process ended (killed, or died)
                 return None
+            except Exception as exc:  # a message that cannot be read here (e.g. unpicklable): not the server's end
+                worker.kill()
+                return ("failed", {"error": f"the job's message could not be read: {type(exc).__name__}: {exc}",
+                                   "retire": True})
             if kind == "started":
                 self._stamp(job, started=float(payload[0]))
             elif kind == "progress":
@@ -351,9 +270,10 @@ class JobManager:
         with self._lock:
             job.stamps.update(stamps)
 
-    def _finish(self, job: Job, status: Status, **changes: Any) -> None:
+    def _finish(self, slot: _Slot, job: Job, status: Status, **changes: Any) -> None:
+        """End ``job`` on ``slot`` (the slot is free again; a job already final keeps its status)."""
         with self._lock:
-            self._running -= 1
+            slot.busy = False
             self._wake.notify_all()
             job.worker = None
             if job.finished:  # cancelled meanwhile: a final status never changes
@@ -456,11 +376,6 @@ class JobManager:
         self._notices.put(None)
         for t in self._threads:
             t.join(timeout=5.0)
-
-
-def client_key(kind: Literal["tab", "addr"], value: object) -> str:
-    """The per-client cap's key of a browser tab (``tab:<id>``) or an API address (``addr:<host>``)."""
-    return f"{kind}:{value}"
 
 
 __all__ = [
