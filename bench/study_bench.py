@@ -12,6 +12,8 @@ FAST trial: rises when workers compete for cores, e.g. with extra BLAS threads),
 for work) and ``cpu_over_wall_in_points`` (CPU time over wall time while computing: below 1 = the
 worker was runnable but had no core: other processes, the coordinator). ``parent_cpu_s`` is the
 coordinator's own CPU time, and the 1-minute load average is printed before and after every run.
+Last, the same fixed work (cold points, identical trials) runs on 1 worker alone and then on each of 2
+workers at once: the CPU ratio is what sharing the machine itself costs a worker, warm starts aside.
 
     python bench/study_bench.py                # 8 x 8 = 64 points, default FAST parameters
     python bench/study_bench.py --n 2          # tiny (smoke test)
@@ -100,6 +102,43 @@ def run(n: int, workers: int, warm: bool, params) -> dict:
     }
 
 
+def same_work(base_toml: str, params, n: int) -> tuple[float, float, int]:
+    """(CPU s, wall s, trials) of ``n`` fixed cold points on the calling worker (the same work on every call)."""
+    from decart_kin.study.evaluate import PointTask, evaluate_batch
+
+    tasks = [PointTask(i, f"probe{i}", {"leg_length_motor.velocity": 10.0 + 2.0 * i}) for i in range(n)]
+    c0, t0 = time.process_time(), time.perf_counter()
+    rows = evaluate_batch(base_toml, params, tasks, False)
+    trials = sum(r["trials_decart"] + r["trials_serial"] for r in rows)
+    return time.process_time() - c0, time.perf_counter() - t0, trials
+
+
+def contention(params, n: int = 6) -> dict:
+    """The same fixed work on 1 worker alone, then on each of 2 workers at once: CPU s of each (ratio = contention).
+
+    Identical points, cold searches (the same trials every time): any rise in CPU with 2 workers comes
+    from the workers sharing the machine (cores, caches, threads), not from the warm starts.
+    """
+    from decart_kin.design import default_design, dumps
+
+    text = dumps(default_design())
+    out = {}
+    for workers in (1, 2):
+        pool = LocalPool(workers)
+        try:
+            for f in [pool.submit(same_work, text, params, 1) for _ in range(2 * workers)]:  # start and warm
+                f.result()
+            res = [f.result() for f in [pool.submit(same_work, text, params, n) for _ in range(workers)]]
+        finally:
+            pool.close()
+        out[workers] = res
+    cpu1 = out[1][0][0]
+    cpu2 = sum(r[0] for r in out[2]) / 2
+    return {"points": n, "trials": out[1][0][2], "cpu_s_1_worker": round(cpu1, 3),
+            "cpu_s_2_workers": [round(r[0], 3) for r in out[2]],
+            "wall_s_2_workers": [round(r[1], 3) for r in out[2]], "cpu_ratio_2_over_1": round(cpu2 / cpu1, 3)}
+
+
 def main() -> int:
     """Run the four configurations and print a table and the JSON figures."""
     from decart_kin.fast import FastParams
@@ -109,6 +148,7 @@ def main() -> int:
     args = ap.parse_args()
     params = FastParams()
     runs = [run(args.n, 1, True, params), run(args.n, 2, True, params), run(args.n, 1, False, params)]
+    same = contention(params, n=max(1, min(6, args.n * args.n)))
     w1, w2, cold = runs
     print(f"{'workers':>7} {'warm':>5} {'points':>6} {'elapsed [s]':>11} {'points/s':>9} {'trials/pt':>9} "
           f"{'CPU s/pt':>8} {'ms/trial':>8} {'busy':>11} {'CPU/wall':>8} {'parent CPU s':>12} {'load':>11} "
@@ -136,12 +176,17 @@ def main() -> int:
         "trials_per_point_warm_2_workers": w2["trials_per_point"],
         "cpu_s_per_trial_1_worker": w1["cpu_s_per_trial"],
         "cpu_s_per_trial_2_workers": w2["cpu_s_per_trial"],
-        "load_1min_start_end": [runs[0]["load_1min_before_after"][0], runs[-1]["load_1min_before_after"][1]],
+        "load_1min_start_end": [runs[0]["load_1min_before_after"][0], round(os.getloadavg()[0], 2)],
+        "same_work_cpu_ratio_2_over_1_workers": same["cpu_ratio_2_over_1"],
         "peak_rss_mb_per_worker": max(max(r["peak_rss_mb"]) for r in runs),
         "rss_growth_mb_per_worker": round(max(max(r["rss_after_mb"]) - min(r["rss_before_mb"]) for r in runs), 1),
         "cpu_count": os.cpu_count(),
         "runs": runs,
+        "same_work": same,
     }
+    print(f"same work (cold, {same['points']} points, {same['trials']} trials) on 1 worker alone: "
+          f"{same['cpu_s_1_worker']:.3f} CPU s; on each of 2 workers at once: "
+          f"{'/'.join(map(str, same['cpu_s_2_workers']))} CPU s (ratio {same['cpu_ratio_2_over_1']:.3f})")
     print(json.dumps(figures))
     return 0
 

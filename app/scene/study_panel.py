@@ -260,10 +260,10 @@ class StudyPanel:
                 picture = render_picture(self.rows, self.keys, selected=self.selected)
         except (ImportError, InvalidInput, ValueError):
             return  # matplotlib missing or too few points to draw: the table still shows every row
-        self.picture = picture
         self.image.image = np.ascontiguousarray(picture.image[..., :3])
         self.map.show(picture, frame_camera=self._frame_next)
         self._frame_next = False
+        self.picture = picture
 
     def _say(self, text: str) -> None:
         self.status.content = text

@@ -74,3 +74,12 @@ def test_a_bad_results_file_leaves_the_tab_as_it_was(tab, wait_for):
     assert len(p.rows) == 9 and p.source == "results.parquet"  # the good file's table stays
     assert not p.load_results("notes.txt", b"hello")
     assert "not a Parquet file" in p.status.content
+
+
+def test_a_point_of_the_fast_lines_is_clickable_too(tab, wait_for):
+    p = tab.panels.study
+    assert p.load_results("line.parquet", parquet_bytes(grid_rows(vel=(20.0,)), columns=KEYS[1:]))
+    wait_for(lambda: p.picture is not None and p.picture.kind == "lines", what="the FAST lines")
+    serial = [(c, r) for i, c, r in p.picture.targets if i == 2][1]  # point 2's DecARt-S marker
+    p.map._clicked(_click_at(p.map.where, p.picture.size_px, *serial))
+    assert tab.session.design.motors["leg_pitch_motor"].effort == 240.0 and p.selected == 2
