@@ -79,3 +79,14 @@ def test_a_study_worker_runs_single_threaded_blas(monkeypatch):
     assert not row["valid"] and "leg_pitch_motor.effort" in row["reason"]
     assert any(p["num_threads"] > 1 for p in fresh) or os.cpu_count() == 1  # the limit is the worker's doing
     assert after and all(p["num_threads"] == 1 for p in after)  # numpy's and scipy's OpenBLAS, one thread each
+
+
+def test_the_last_batch_of_a_lane_is_split_for_an_idle_worker():
+    s = LaneScheduler(list(range(12)), workers=2, batch_size=4)
+    (a, first), (b, _) = s.take()  # lanes 0..5 and 6..11: batches [0-3] [4-5], [6-9] [10-11]
+    assert first == [0, 1, 2, 3]
+    s.done(b)
+    (b2,) = s.take()
+    s.done(b2[0])  # lane 1 done; lane 0 busy with [0-3], queued [4, 5]
+    (stolen,) = s.take()
+    assert stolen[1] == [5] and s.lanes()[0] == [[4]]

@@ -95,6 +95,7 @@ class StudyPanel:
         self._frame_next = False
         self._cancel = threading.Event()
         self._thread: threading.Thread | None = None
+        self._busy = False  #: a study started and its final status is not shown yet
         self._dir = tempfile.TemporaryDirectory(prefix="decart_study_tab_")
         self._runs = 0
         self.b_run.on_click(lambda _: None if self.start() else None)
@@ -124,7 +125,7 @@ class StudyPanel:
 
     def start(self) -> bool:
         """Start a study of the controls' grid on this tab's design; False (with a message) if refused."""
-        if self._thread is not None and self._thread.is_alive():
+        if self.running:
             self._say("Refused: a study is already running in this tab (one per tab); cancel it first.")
             return False
         try:
@@ -145,6 +146,7 @@ class StudyPanel:
         self.b_run.disabled, self.b_cancel.disabled = True, False
         self._say(f"Running {space.size} points ...")
         self._thread = threading.Thread(target=self._run, args=(space, out), daemon=True, name="study-tab")
+        self._busy = True
         self._thread.start()
         return True
 
@@ -154,8 +156,8 @@ class StudyPanel:
 
     @property
     def running(self) -> bool:
-        """Whether a study runs in this tab."""
-        return self._thread is not None and self._thread.is_alive()
+        """Whether a study runs in this tab (until its final status is shown, so nothing overwrites a later one)."""
+        return self._busy
 
     def load_results(self, name: str, data: bytes) -> bool:
         """Show a results file's map or lines (its points then load like a study's); False (and why) if refused.
@@ -238,8 +240,11 @@ class StudyPanel:
         self.s.defer("study.rows", lambda: self._draw(f"{done} of {total} points ..."))
 
     def _finish(self, msg: str) -> None:
-        self.b_run.disabled, self.b_cancel.disabled = False, True
-        self._draw(msg)
+        try:
+            self.b_run.disabled, self.b_cancel.disabled = False, True
+            self._draw(msg)
+        finally:
+            self._busy = False
 
     def _draw(self, msg: str) -> None:
         self._say(msg)

@@ -100,7 +100,7 @@ def run_study(space: Space, out_dir: str | Path, base: Design | None = None, par
         params: FastParams (default: the defaults), the same for every point and both legs.
         backend: where to run (default: a local process pool, closed at the end).
         warm: warm-start each FAST search from neighbouring results (same FAST, fewer trials).
-        batch_size: points per task (default: about four batches per worker, at most 16 points).
+        batch_size: points per task (default: about six batches per worker, at most 16 points).
         progress: show a tqdm progress bar (rate, ETA) on stderr.
         overwrite: drop stored rows of other studies in ``out_dir`` instead of refusing.
         cancel: polled between batches (and every 0.2 s while waiting); True stops the study like
@@ -129,7 +129,7 @@ def run_study(space: Space, out_dir: str | Path, base: Design | None = None, par
     reused = len(points) - len(missing)
     own = backend is None
     backend = backend if backend is not None else LocalPool()
-    size = batch_size or max(1, min(16, math.ceil(len(missing) / (4 * backend.workers)) if missing else 1))
+    size = batch_size or max(1, min(16, math.ceil(len(missing) / (6 * backend.workers)) if missing else 1))
     # One contiguous lane of neighbouring points per worker, one batch of a lane in flight: a batch
     # starts with the rows above it finished, so its warm starts stay local (see schedule.py).
     lanes = LaneScheduler(missing, backend.workers, size, row=space.row_length)
@@ -152,12 +152,15 @@ def run_study(space: Space, out_dir: str | Path, base: Design | None = None, par
                     out[j] = {p: stored[ids[j]].get(f"fast_{p}_s") for p, _ in LEGS}
         return out
 
+    def submit() -> None:
+        for lane, idx in lanes.take():
+            tasks = [PointTask(i, ids[i], points[i], refs(i)) for i in idx]
+            fut = backend.submit(evaluate_batch, base_toml, params, tasks, warm, known_for(tasks) if warm else None)
+            pending[fut] = lane
+
     try:
-        while lanes.queued or pending:
-            for lane, idx in lanes.take():
-                tasks = [PointTask(i, ids[i], points[i], refs(i)) for i in idx]
-                fut = backend.submit(evaluate_batch, base_toml, params, tasks, warm, known_for(tasks) if warm else None)
-                pending[fut] = lane
+        submit()
+        while pending:
             if cancel is not None:
                 done: set[Any] = set()
                 while not done:
@@ -166,12 +169,16 @@ def run_study(space: Space, out_dir: str | Path, base: Design | None = None, par
                     done, _ = backend.wait_first(pending, timeout_s=0.2)
             else:
                 done, _ = backend.wait_first(pending)
+            finished = []
             for fut in done:
                 lanes.done(pending.pop(fut))
                 rows = fut.result()
-                store.write_part(rows)
                 for r in rows:
                     stored[r["point_id"]] = r
+                finished.append(rows)
+            submit()  # the next batches go out first: a worker never waits for the coordinator's disk
+            for rows in finished:
+                store.write_part(rows)
                 computed += len(rows)
                 if bar is not None:
                     bar.update(len(rows))

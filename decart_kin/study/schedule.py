@@ -7,7 +7,7 @@ point then needs more trials. A :class:`LaneScheduler` instead cuts the missing 
 contiguous lane per worker (lane boundaries on grid-row starts where possible) and keeps at most one
 batch of each lane in flight, so every batch after a lane's first starts with the rows above it
 finished. A worker whose lane runs dry takes the back half of the longest remaining lane (work
-stealing), so no worker idles while points are left. The results do not depend on the order
+stealing; down to half a batch), so no worker idles while points are left. The results do not depend on the order
 (a warm start changes the number of trials, never the FAST); only the trials per point do.
 """
 
@@ -101,13 +101,25 @@ class LaneScheduler:
             del self._lanes[lane]
 
     def _steal(self) -> int | None:
-        """A new lane made of the back half of the longest queue (its last batch when only one is queued)."""
-        longest = max(self._lanes, key=lambda k: len(self._lanes[k]), default=None)
+        """A new lane made of the back half of the longest queue.
+
+        With one batch queued, its back half (points) is split off; with one point left, that point
+        moves. The stolen points start without their left neighbours (the points before them are
+        computed at the same time), so their warm starts use the row above; an idle worker costs more.
+        """
+        longest = max(self._lanes, key=lambda k: (len(self._lanes[k]), sum(map(len, self._lanes[k]))), default=None)
         if longest is None or not self._lanes[longest]:
             return None
         q = self._lanes[longest]
-        keep = len(q) // 2 if len(q) >= 2 else 0
-        tail = [q.pop() for _ in range(len(q) - keep)][::-1]
+        if len(q) >= 2:
+            keep = len(q) // 2
+            tail = [q.pop() for _ in range(len(q) - keep)][::-1]
+        elif len(q[0]) >= 2:
+            batch = q[0]
+            half = len(batch) // 2
+            q[0], tail = batch[:half], [batch[half:]]
+        else:
+            tail = [q.pop()]
         lane = self._next_lane
         self._next_lane += 1
         self._lanes[lane] = deque(tail)
