@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from .helpers import MARKS, SHOTS, visible_text
+from .helpers import MARKS, SHOTS, close_notices, visible_text
 
 pytestmark = MARKS
 
@@ -36,6 +36,7 @@ def test_study_tab_runs_a_grid_and_loads_a_point(page, server):
     assert rows.count() == 2
     cells = rows.nth(1).locator("td").all_inner_texts()
     assert cells[0] == "1" and cells[2] == "200" and float(cells[3]) > 0 and float(cells[5]) >= 1.0
+    close_notices(page)
     page.screenshot(path=str(SHOTS / "study_tab.png"), full_page=False)
     _type(page, "point #", "1")
     page.get_by_role("button", name="Load point into this tab").click()
