@@ -194,3 +194,20 @@ def test_many_cancels_keep_the_caps_the_table_bound_and_no_stray_processes(manag
            "every killed worker to end (only the pool's two left)")
     counts = jm.counts()
     assert counts["queued"] == counts["running"] == 0 and sum(counts[s] for s in FINISHED) == lim["keep"]
+
+
+def test_a_design_travels_to_the_worker_as_its_fields_and_is_checked_by_digest():
+    import dataclasses
+    import pickle
+
+    from app.fast_jobs import design_fields, design_from_fields
+    from decart_kin.errors import InvalidInput
+
+    for design in (default_design(), default_design().with_values({"thigh_mass": 0.71, "thigh_length": 0.31})):
+        fields = pickle.loads(pickle.dumps(design_fields(design)))
+        back = design_from_fields(fields, design.digest())
+        assert back == design and back.digest() == design.digest()
+    geometry = dict(fields)["geometry"]
+    tampered = tuple((k, dataclasses.replace(geometry, thigh_length=0.32) if k == "geometry" else v) for k, v in fields)
+    with pytest.raises(InvalidInput, match="digest differs"):
+        design_from_fields(tampered, design.digest())
