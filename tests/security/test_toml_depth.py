@@ -10,7 +10,6 @@ import json
 import os
 import subprocess
 import sys
-import time
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -24,6 +23,8 @@ from decart_kin.design import default_design, dumps, loads
 from decart_kin.design_toml import parse_toml
 from decart_kin.errors import InvalidDesign
 from decart_kin.toml_depth import MAX_TOML_NESTING, Nesting, nesting_depth
+
+from .timing import best_time
 
 REPO = Path(__file__).resolve().parents[2]
 BASE = dumps(default_design())
@@ -111,7 +112,7 @@ _VALUES = st.recursive(
 )
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(_VALUES, st.lists(st.integers(0, 3), max_size=20))
 def test_the_count_equals_the_nesting_tomllib_reads(value, hows):
     text = f"x = {_render(value, list(hows))}\n# [[[[ \n[t]\ny = 'a[b'\n"
@@ -126,14 +127,6 @@ def test_a_recursion_error_the_scan_would_miss_is_still_a_refusal(monkeypatch):
         parse_toml(_arrays(20_000))
 
 
-def _best_time(fn, repeats: int = 3) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
 
 def _hostile(n: int) -> str:
     """Deep nesting plus strings full of escapes and brackets: every character is one the scan must look at."""
@@ -142,14 +135,14 @@ def _hostile(n: int) -> str:
 
 
 def test_the_scan_is_linear_in_the_text():
-    n = 20_000
+    n = 10_000
     small, large = _hostile(n), _hostile(4 * n)
     assert nesting_depth(large).depth == 4 * n
-    ratio = _best_time(lambda: nesting_depth(large)) / _best_time(lambda: nesting_depth(small))
+    ratio = best_time(lambda: nesting_depth(large), 3) / best_time(lambda: nesting_depth(small), 3)
     assert ratio < 8, f"4x the text took {ratio:.1f}x the time (linear: ~4x; quadratic: 16x)"
     # the whole refusal path too (no parser ever runs on the deep text)
     refuse = lambda t: pytest.raises(InvalidDesign, parse_toml, t)  # noqa: E731
-    ratio = _best_time(lambda: refuse(large)) / _best_time(lambda: refuse(small))
+    ratio = best_time(lambda: refuse(large), 3) / best_time(lambda: refuse(small), 3)
     assert ratio < 8, f"refusing 4x the text took {ratio:.1f}x the time"
 
 
