@@ -85,6 +85,12 @@ class Timeline:
                 return
             if self.playing and self.s.animation_owner == self.owner:
                 self.playing = False
+                # The playhead rests on the time the scrubber shows (rounded to its step), so a paused leg is
+                # always the sample of the scrubber's value: typing that value again (which viser does not even
+                # report, the value being unchanged) or any time in the same sample leaves it as it is, correctly.
+                self.t = min(max(float(self.scrub.value), 0.0), self.clip.duration_s)
+                with self.s.target.atomic():
+                    self._show(self.t)
                 return
             if self.t >= self.clip.duration_s:
                 self.t, self._loops = 0.0, 0

@@ -22,31 +22,34 @@ def _free_port() -> int:
 
 
 @pytest.fixture(scope="session")
-def server() -> Iterator[dict]:
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict]:
     """The explorer server: ``base`` (FastAPI), ``explorer`` (the app's page), ``viser_port`` (viser's own port).
 
     viser's own port is one browsers refuse to open (:mod:`app.viser_port`): the page is only ``explorer``.
+    The server's output goes to a file, never to a pipe nobody reads: a pipe is read only when the start
+    fails, and reading it then waits for the (still running) server to close it, i.e. forever.
     """
     if not os.path.exists(CHROMIUM):
         pytest.skip(f"{CHROMIUM} is missing")
     port = _free_port()
+    log_path = tmp_path_factory.mktemp("server") / "serve.log"
+    log = log_path.open("w")
     proc = subprocess.Popen(
         [sys.executable, "-m", "app", "serve", "--host", "127.0.0.1", "--port", str(port)],
-        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=REPO,
+        stdout=log, stderr=subprocess.STDOUT, text=True, cwd=REPO,
     )
     base = f"http://127.0.0.1:{port}"
     try:
-        deadline = time.time() + 30
+        deadline = time.time() + 120  # a busy machine imports Pinocchio, MuJoCo and viser slowly
         while True:
             try:
                 health = get_json(base + "/api/health")
                 break
             except OSError:
                 if proc.poll() is not None or time.time() > deadline:
-                    out = proc.stdout.read() if proc.stdout else ''
-                    raise RuntimeError(f"decart serve did not start:\n{out}") from None
+                    raise RuntimeError(f"decart serve did not start:\n{log_path.read_text()}") from None
                 time.sleep(0.2)
-        yield {"base": base, "explorer": base + "/viser/", "viser_port": health["viser_port"]}
+        yield {"base": base, "explorer": base + "/viser/", "viser_port": health["viser_port"], "log": log_path}
     finally:
         proc.terminate()
         try:
@@ -54,6 +57,7 @@ def server() -> Iterator[dict]:
         except subprocess.TimeoutExpired:
             proc.kill()
             proc.wait()
+        log.close()
 
 
 @pytest.fixture(scope="session")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import time
 
+from app.scene.lesson_clips import build_clip
 from app.scene.lesson_steps import STEPS, screenshot_name
 from decart_kin.design import default_design
 from decart_kin.poses import named_poses
@@ -76,23 +77,40 @@ def test_step_through_named_poses_on_the_pose_and_rods_tabs(page, server):
 
 
 def test_scrub_an_animation(page, server):
+    """Pause, then type times into the scrubber's box: the leg shows exactly the clip's sample at each time.
+
+    The expected poses come from the clip itself (the same samples the server plays). The test does not wait
+    for "the pose changed": a pause can land on the sample of a typed time, and then nothing needs to change.
+    """
+    clip = build_clip(default_design(), "length_only")
+
+    def at(t: float):
+        want = clip.q_decart[clip.index_at(t)]
+        return lambda s: s["q"] is not None and max(abs(a - b) for a, b in zip(s["q"], want, strict=True)) < 1e-9
+
     _teach(page)
     page.get_by_role("button", name="Start").click(timeout=60_000)
     for _ in range(2):
         page.get_by_role("button", name="Next").click(timeout=60_000)
     visible_text(page, "Step 3 of 7").wait_for(timeout=10_000)
     page.get_by_role("button", name="Play / pause").first.click()  # pause
-    time.sleep(0.3)
-    q_paused = session_of(server, page)["q"]
-    time.sleep(0.5)
-    assert session_of(server, page)["q"] == q_paused  # paused: the leg holds still
+
+    def holds_still() -> bool:  # the click reaches the server after a moment on a busy machine: wait for it
+        q = session_of(server, page)["q"]
+        time.sleep(0.5)
+        return session_of(server, page)["q"] == q
+
+    wait(holds_still, "the paused leg to hold still")
     box = number_box(page, "Time [s]")
-    for t in ("1.5", "3.0"):
+    shown = float(box.input_value())
+    wait_session(server, page, at(shown), f"the paused pose to be the sample at the scrubber's {shown} s")
+    for t in ("1.5", "3.0"):  # 1.5 s -> 3.0 s is always a move (samples 45 and 90)
         box.fill(t)
         box.press("Enter")
-        s = wait_session(server, page, lambda s, q=q_paused: s["q"] != q, f"the pose at t = {t} s")
-        q_paused = s["q"]
-    assert q_paused[3] < -1.0  # at 3 s the length-only clip is at its most compact
+        s = wait_session(server, page, at(float(t)), f"the pose at t = {t} s")
+    assert s["q"][3] < -1.0  # at 3 s the length-only clip is at its most compact
+    time.sleep(0.5)
+    assert at(3.0)(session_of(server, page))  # still paused: scrubbing does not restart the clip
 
 
 def test_capability_view(page, server):

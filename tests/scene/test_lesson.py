@@ -107,6 +107,29 @@ def test_each_frame_draws_leg_and_overlays_from_one_pose(tab, key):
     teach.cap_view.value = "None"
 
 
+def test_a_paused_leg_shows_the_sample_of_the_time_the_scrubber_shows(tab):
+    """Pausing puts the playhead on the scrubber's (rounded) time: the leg is that time's sample, whatever the history.
+
+    The flaky browser scrub came from here: paused at t = 1.497 s the scrubber read 1.50 while the leg showed the
+    sample before 1.5 s; typing 1.5 then changed nothing (viser reports no unchanged value).
+    """
+    s, teach = tab.session, tab.panels.teach
+    lesson = teach.lesson
+    lesson.go(next(i for i, st in enumerate(STEPS, start=1) if st.key == "length_only"))
+    tl = lesson.timeline
+    clip = tl.clip
+    with s.lock:  # no tick in between: the animator's frames take the lock
+        tl.toggle()  # pause
+        tl.seek(1.497)
+        assert tl.index == clip.index_at(1.497) != clip.index_at(1.5) and tl.scrub.value == 1.5
+        tl.toggle()  # play
+        tl.toggle()  # pause at once
+    assert not tl.playing and tl.t == 1.5
+    assert tl.index == clip.index_at(float(tl.scrub.value))
+    np.testing.assert_allclose(s.q, clip.q_decart[clip.index_at(1.5)], atol=1e-12)
+    s.stop_animation()
+
+
 def test_gears_turn_with_the_knee_link_frames(tab):
     """The gear meshes hang under the thigh and shin nodes: they turn by ±leg_length relative to the knee link."""
     s, teach = tab.session, tab.panels.teach
