@@ -31,7 +31,7 @@ from .constrained import LoopTaskSpaceQP, LoopTrialRunner, constrained_step
 from .controller import QPProblem, QPSolution
 from .geometry import SwingGeometry, geometry_for
 from .leg_spec import LegSpec
-from .loops import close_loops, loop_residual, loop_terms, passive_v
+from .loops import loop_residual, loop_terms, passive_v
 from .params import FastParams
 from .simulate import PostureTarget
 
@@ -67,6 +67,7 @@ class MotorSideQP:
         self._map = np.array(rows, dtype=int).reshape(-1, 4)
         self._q_start = np.array(twin_geometry.q_start, dtype=float)
         self._q_twin = self._q_start.copy()  # the last motor-side pose (the closure's first guess)
+        self.plant_terms: tuple | None = None  # (problem, M_eff, h_eff, J_r, rhs_r) of the physics at build's state
 
     def reset(self) -> None:
         """Start a trial: fresh solver warm start, the twin's closure from its start pose."""
@@ -78,16 +79,34 @@ class MotorSideQP:
         mp = self._map
         qt = np.array(q_guess, dtype=float)
         qt[mp[:, 0]] = q[mp[:, 1]]
-        qc = close_loops(self.twin, self._twin_data, qt, free_v=self._pas, tol_m=1e-10, iters=20)
-        if qc is None:
-            raise InvalidInput(f"the loops of {self.twin.name}'s motor-side model cannot close at the "
-                               f"current motor angles")
+        qc, J = self._close(qt)
         vt = np.zeros(self.twin.model.nv)
         vt[mp[:, 2]] = v[mp[:, 3]]
-        _, J, _ = loop_terms(self.twin, self._twin_data, qc)
         if J.shape[0]:
             vt[self._pas] = np.linalg.lstsq(J[:, self._pas], -J[:, self._act] @ vt[self._act], rcond=None)[0]
         return qc, vt
+
+    def _close(self, q: np.ndarray, tol_m: float = 1e-10, iters: int = 20) -> tuple[np.ndarray, np.ndarray]:
+        """The twin's loops closed by its passive joints from ``q``, and the loop Jacobian there.
+
+        :func:`~decart_kin.fast.loops.close_loops`'s Gauss-Newton; the Jacobian comes from the last residual
+        check, not from another kinematics pass.
+        """
+        import pinocchio as pin
+
+        tm, idx = self.twin.model, self._pas
+        for _ in range(iters + 1):
+            e, J, _ = loop_terms(self.twin, self._twin_data, q)
+            if not e.size or float(np.abs(e).max()) < tol_m:
+                return q, J
+            dv = np.zeros(tm.nv)
+            dv[idx] = np.linalg.lstsq(J[:, idx], -e, rcond=None)[0]
+            step = float(np.linalg.norm(dv))
+            if step > 0.5:  # keep Gauss-Newton in its basin
+                dv *= 0.5 / step
+            q = pin.integrate(tm, q, dv)
+        raise InvalidInput(f"the loops of {self.twin.name}'s motor-side model cannot close at the current motor "
+                           f"angles")
 
     def kinematics(self, q: np.ndarray, v: np.ndarray):
         """The true foot of the compliant leg: (p (3,), v (3,), J (3, nv), drift (3,))."""
@@ -101,6 +120,10 @@ class MotorSideQP:
         pb = self.inner.build(qt, vt, p_ref, v_ref, a_ref, q_post)
         p, vf, _, _ = self.plant.kinematics(q, v)
         pb.p_foot, pb.v_foot = p, vf
+        # the physics' loop rows and dynamics at this state, while its kinematics are fresh (the step reuses them)
+        _, Jr, rhs, _ = self.plant.constraint_rows(q, v)
+        M, h = self.plant.dynamics(q, v, self.params.dt_s / self.params.sim_substeps)
+        self.plant_terms = (pb, M, h, Jr, rhs)
         return pb
 
     def solve(self, pb: QPProblem) -> QPSolution:
@@ -138,8 +161,13 @@ class CompliantTrialRunner(LoopTrialRunner):
 
         P = self.params
         sub = P.sim_substeps
-        for _ in range(sub):
-            q, v, _, _ = constrained_step(self.ctrl.plant, q, v, tau, P.dt_s / sub)
+        terms = self.ctrl.plant_terms
+        for i in range(sub):
+            if i == 0 and terms is not None and terms[0] is pb:  # the terms build computed at this state
+                q, v, _, _ = constrained_step(self.ctrl.plant, q, v, tau, P.dt_s / sub, terms[1], terms[2],
+                                              (terms[3], terms[4]))
+            else:
+                q, v, _, _ = constrained_step(self.ctrl.plant, q, v, tau, P.dt_s / sub)
         if not (np.all(np.isfinite(q)) and float(np.abs(v).max()) < DIVERGED_RADPS):
             self.diverged = True
             return q, v
