@@ -102,8 +102,12 @@ def parse_form(name: str, text: str, foot: str, hip: str, leg: str, knee: str, p
 
 
 def column_name(filename: str) -> str:
-    """The robot's column in the FAST table: the file's stem, never one of the design legs' names."""
+    """The robot's column in the FAST table: the file's stem, never one of the design legs' names.
+
+    At most 20 characters, so the table keeps its width.
+    """
     stem = Path(filename).stem or "robot"
+    stem = stem if len(stem) <= 20 else stem[:19] + "…"
     return f"{stem} (file)" if stem in LEGS else stem
 
 

@@ -70,3 +70,4 @@ def test_each_bad_field_is_named(change, field, words):
 
 def test_column_names_never_clash_with_the_design_legs():
     assert column_name("DecARt.urdf") == "DecARt (file)" and column_name("g1.urdf") == "g1"
+    assert column_name("a" * 64 + ".urdf") == "a" * 19 + "…"
