@@ -4,13 +4,13 @@ Starts the explorer's API (uvicorn, one worker, no 3D scene) on 127.0.0.1 and a 
 idle baseline (one client, IK requests), then runs ``--clients`` threads for ``--seconds`` mixing IK,
 rods, design PUT/GET, FAST jobs (start, poll, cancel). Reports requests served, latency percentiles
 (and p95 under load over the idle baseline's p95, the same requests in the same run), responses by
-class, the cancel latency under load and on the idle server (a running job each time; on the idle server
-also until the job's worker process is gone), and the server's RSS at the start and the end (after a
-warm-up); the RSS may
-grow by at most ``--rss-bound-mb``. A probe (a process of its own) cancels a running job on a job manager
-of its own every ~0.5 s, idle and during the soak, timing ``JobManager.cancel`` and the end of the job's worker
-(which a client of the server cannot see); the load averages are reported with it. The last line is one
-JSON object. Only ever talks to 127.0.0.1.
+class, the cancel latency under load and on the idle server (a running job each time; on the idle
+server also until the job's worker process is gone), and the server's RSS at the start and the end
+(after a warm-up); the RSS may grow by at most ``--rss-bound-mb``. A probe (a process of its own, so
+the clients' threads do not delay its readings) cancels running jobs, idle and during the soak,
+alternately over HTTP and on a job manager of its own, timing the DELETE's answer,
+``JobManager.cancel`` and the end of the job's worker (which a client of the server cannot see); the
+load averages are reported with it. The last line is one JSON object. Only ever talks to 127.0.0.1.
 
     python bench/soak.py [--seconds 30] [--clients 8] [--rss-bound-mb 60]
 """
@@ -173,62 +173,85 @@ def _idle_cancels(base: str, n: int, server: psutil.Process) -> tuple[list[float
     return answers, gone
 
 
-def cancel_probe(seconds: float, out: Any) -> None:
-    """Cancel a running FAST job every ~0.5 s for ``seconds`` on a job manager of this process's own.
+def _http_cancel(http: httpx.Client, base: str) -> float | None:
+    """Start a slow FAST job on the server, wait until it runs, DELETE it: the DELETE's answer [s] (None: 429)."""
+    r = http.post(base + "/api/fast", json=SLOW_FAST, timeout=60)
+    if r.status_code == 429:  # the caps are shared with the soak's clients (one loopback address)
+        return None
+    job = r.json()["id"]
+    deadline = time.time() + 60
+    while http.get(f"{base}/api/fast/{job}", timeout=60).json()["status"] == "queued" and time.time() < deadline:
+        time.sleep(0.01)
+    time.sleep(0.1)  # well into the job
+    t0 = time.perf_counter()
+    status = http.delete(f"{base}/api/fast/{job}", timeout=60).json()["status"]
+    answer = time.perf_counter() - t0
+    if status != "cancelled":
+        raise SystemExit(f"soak: a cancelled job reads {status!r}")
+    return answer
 
-    Puts ``(answers, gone)`` [s] on ``out``: how long ``JobManager.cancel`` took (the job reads ``cancelled``
-    when it returns) and how long until the job's worker process had ended (its memory is the system's
-    again), which a client of the server cannot see. Runs in a process of its own, so the soak's client
-    threads do not slow its clock readings.
+
+def cancel_probe(seconds: float, base: str, out: Any) -> None:
+    """Cancel running FAST jobs for ``seconds``: alternately over HTTP on the server and on a manager of its own.
+
+    Puts ``(http, answers, gone)`` [s] on ``out``: the server's answer to ``DELETE /api/fast/{id}``; how
+    long ``JobManager.cancel`` took (the job reads ``cancelled`` when it returns); how long until that
+    job's worker process had ended (its memory is the system's again), which a client of the server
+    cannot see. Runs in a process of its own, so the soak's client threads do not delay its readings.
     """
     from app.jobs import JobLimits, JobManager, fast_job
     from decart_kin.design import default_design
 
     deadline = time.time() + seconds
+    http_answers: list[float] = []
     answers: list[float] = []
     gone: list[float] = []
     jm = JobManager(limits=JobLimits(workers=1))
     fn = fast_job(default_design(), False, SLOW_FAST["params"])
     try:
-        while time.time() < deadline:
-            job = jm.submit("fast", "probe", fn)
-            while jm.get(job)["status"] != "running" or not jm.worker_pids():
-                time.sleep(0.005)
-            time.sleep(0.1)  # well into the job
-            pid = jm.worker_pids()[0]
-            t0 = time.perf_counter()
-            snap = jm.cancel(job)
-            answers.append(time.perf_counter() - t0)
-            if snap is None or snap["status"] != "cancelled":
-                raise SystemExit(f"soak: a cancelled probe job reads {snap and snap['status']!r}")
-            try:
-                while psutil.Process(pid).status() != psutil.STATUS_ZOMBIE:
-                    time.sleep(0.001)
-            except psutil.NoSuchProcess:
-                pass
-            gone.append(time.perf_counter() - t0)
-            time.sleep(0.4)
+        with httpx.Client(headers={"origin": base}) as http:
+            while time.time() < deadline:
+                answer = _http_cancel(http, base)
+                if answer is not None:
+                    http_answers.append(answer)
+                job = jm.submit("fast", "probe", fn)
+                while jm.get(job)["status"] != "running" or not jm.worker_pids():
+                    time.sleep(0.005)
+                time.sleep(0.1)  # well into the job
+                pid = jm.worker_pids()[0]
+                t0 = time.perf_counter()
+                snap = jm.cancel(job)
+                answers.append(time.perf_counter() - t0)
+                if snap is None or snap["status"] != "cancelled":
+                    raise SystemExit(f"soak: a cancelled probe job reads {snap and snap['status']!r}")
+                try:
+                    while psutil.Process(pid).status() != psutil.STATUS_ZOMBIE:
+                        time.sleep(0.001)
+                except psutil.NoSuchProcess:
+                    pass
+                gone.append(time.perf_counter() - t0)
+                time.sleep(0.3)
     finally:
         jm.shutdown()
-        out.put((answers, gone))
+        out.put((http_answers, answers, gone))
 
 
 class CancelProbe:
     """:func:`cancel_probe` in a spawned process; :meth:`result` waits for its figures."""
 
-    def __init__(self, seconds: float):
+    def __init__(self, seconds: float, base: str):
         import multiprocessing
 
         ctx = multiprocessing.get_context("spawn")
         self._out = ctx.Queue()
-        self._proc = ctx.Process(target=cancel_probe, args=(seconds, self._out))
+        self._proc = ctx.Process(target=cancel_probe, args=(seconds, base, self._out))
         self._proc.start()
 
-    def result(self, timeout_s: float) -> tuple[list[float], list[float]]:
-        """``(answers, gone)`` [s] once the probe has ended."""
-        answers, gone = self._out.get(timeout=timeout_s)
+    def result(self, timeout_s: float) -> tuple[list[float], list[float], list[float]]:
+        """``(http, answers, gone)`` [s] once the probe has ended."""
+        figures = self._out.get(timeout=timeout_s)
         self._proc.join(10)
-        return answers, gone
+        return figures
 
 
 def _ms(values: list[float], q: float) -> float | None:
@@ -256,12 +279,12 @@ def main(argv: list[str] | None = None) -> int:
         base_t = _baseline(base, args.baseline)
         server = psutil.Process(proc.pid)
         idle_answer, idle_gone = _idle_cancels(base, max(1, min(5, args.baseline)), server)
-        probe_idle = CancelProbe(4.0).result(120)
+        probe_idle = CancelProbe(4.0, base).result(120)
         load_idle = os.getloadavg()
         rss_start = _rss_mb(proc)
         deadline = time.time() + args.seconds
         clients = [Client(base, deadline, seed=k + 1) for k in range(args.clients)]
-        probe = CancelProbe(args.seconds)
+        probe = CancelProbe(args.seconds, base)
         t0 = time.time()
         for c in clients:
             c.start()
@@ -305,11 +328,14 @@ def main(argv: list[str] | None = None) -> int:
         "idle_cancel_max_ms": _ms(idle_answer, 100),
         "idle_cancel_p50_ms": _ms(idle_answer, 50),
         "idle_cancel_gone_max_ms": _ms(idle_gone, 100),
-        "probe_idle_cancel_p95_ms": _ms(probe_idle[0], 95),
-        "probe_idle_gone_p95_ms": _ms(probe_idle[1], 95),
-        "probe_load_cancel_p95_ms": _ms(probe_load[0], 95),
-        "probe_load_gone_p95_ms": _ms(probe_load[1], 95),
-        "probe_load_cancels": len(probe_load[0]),
+        "probe_idle_http_cancel_p95_ms": _ms(probe_idle[0], 95),
+        "probe_idle_cancel_p95_ms": _ms(probe_idle[1], 95),
+        "probe_idle_gone_p95_ms": _ms(probe_idle[2], 95),
+        "probe_load_http_cancel_p95_ms": _ms(probe_load[0], 95),
+        "probe_load_http_cancels": len(probe_load[0]),
+        "probe_load_cancel_p95_ms": _ms(probe_load[1], 95),
+        "probe_load_gone_p95_ms": _ms(probe_load[2], 95),
+        "probe_load_cancels": len(probe_load[1]),
         "loadavg_idle_phase": [round(x, 2) for x in load_idle],
         "loadavg_soak": [round(x, 2) for x in load_soak],
         "rss_start_mb": round(rss_start, 1),
@@ -326,6 +352,8 @@ def main(argv: list[str] | None = None) -> int:
           f"worker gone at most {out['idle_cancel_gone_max_ms']} ms after the DELETE); "
           f"RSS {out['rss_start_mb']} -> "
           f"{out['rss_end_mb']} MiB (bound +{args.rss_bound_mb} MiB)")
+    print(f"cancel probe (own process): DELETE answered p95 {out['probe_idle_http_cancel_p95_ms']} ms idle, "
+          f"{out['probe_load_http_cancel_p95_ms']} ms under the soak's load ({out['probe_load_http_cancels']} cancels)")
     print(f"cancel in-process (JobManager.cancel answered / its worker gone), p95: idle "
           f"{out['probe_idle_cancel_p95_ms']} / {out['probe_idle_gone_p95_ms']} ms; under the soak's load "
           f"{out['probe_load_cancel_p95_ms']} / {out['probe_load_gone_p95_ms']} ms over {out['probe_load_cancels']} "
