@@ -28,9 +28,12 @@ the default point (the ankle, on the ankle axes) they do not move the point at a
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass
-from typing import Literal
+import threading
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal
 
 import numpy as np
 
@@ -103,6 +106,29 @@ class ForcePolytope:
 
 
 @dataclass(frozen=True)
+class FootNumbers:
+    """What the explorer's capability table reads at one pose: :class:`Capability` without the force polytope.
+
+    The fields mean what :class:`Capability`'s fields of the same names mean, computed by the same code, so the
+    table's numbers are those of :func:`capability` (without its qhull call).
+    """
+
+    leg: Leg
+    point: Point
+    q: np.ndarray
+    point_m: np.ndarray
+    jacobian: np.ndarray
+    velocity: VelocityEllipsoid
+    leg_axis: np.ndarray
+    tangent: np.ndarray
+    axial_torque_per_n: np.ndarray
+    tangential_torque_per_n: np.ndarray
+    max_axial_force_n: float
+    axial_limited_by: str
+    length_motor_axis_angle_rad: float
+
+
+@dataclass(frozen=True)
 class Capability:
     """Velocity and force capability of the foot point at one pose.
 
@@ -160,6 +186,40 @@ def _model(design: Design, leg: Leg):  # -> pinocchio.Model
     return serial_pinocchio_model(design)
 
 
+@dataclass(frozen=True, eq=False)
+class _Kernel:
+    """A leg's Pinocchio model with what every call needs: frame ids, limits, a Data per thread."""
+
+    model: Any
+    frames: Mapping[str, int]
+    lower: np.ndarray
+    upper: np.ndarray
+    speed: np.ndarray
+    torque: np.ndarray
+    local: threading.local = field(default_factory=threading.local)
+
+    def data(self) -> Any:
+        """This thread's Pinocchio Data of the model (scratch space: never shared between threads)."""
+        d = getattr(self.local, "data", None)
+        if d is None:
+            d = self.local.data = self.model.createData()
+        return d
+
+
+def _frozen(a: Any) -> np.ndarray:
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+@functools.lru_cache(maxsize=32)
+def _kernel(design: Design, leg: Leg) -> _Kernel:
+    m = _model(design, leg)
+    return _Kernel(model=m, frames={f: m.getFrameId(f) for f in (ANKLE_FRAME, SOLE_FRAME)},
+                   lower=_frozen(m.lowerPositionLimit), upper=_frozen(m.upperPositionLimit),
+                   speed=_frozen(m.velocityLimit), torque=_frozen(m.effortLimit))
+
+
 def leg_joints(leg: Leg) -> tuple[str, ...]:
     """The joint names of ``leg`` in the order of its q vectors."""
     if leg == "decart":
@@ -171,13 +231,8 @@ def leg_joints(leg: Leg) -> tuple[str, ...]:
 
 def joint_limits(design: Design, leg: Leg) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(lower [rad], upper [rad], speed [rad/s], torque [N·m]), each (6,), from the leg's URDF via Pinocchio."""
-    m = _model(design, leg)
-    return (
-        np.array(m.lowerPositionLimit, dtype=float),
-        np.array(m.upperPositionLimit, dtype=float),
-        np.array(m.velocityLimit, dtype=float),
-        np.array(m.effortLimit, dtype=float),
-    )
+    k = _kernel(design, leg)
+    return k.lower.copy(), k.upper.copy(), k.speed.copy(), k.torque.copy()
 
 
 def _check(design: Design, leg: str, point: str, q) -> np.ndarray:
@@ -189,7 +244,10 @@ def _check(design: Design, leg: str, point: str, q) -> np.ndarray:
     if arr.shape != (6,):
         raise InvalidInput(f"q: expected 6 joint angles [rad], got shape {arr.shape}")
     names = leg_joints(leg)
-    lo, hi, _, _ = joint_limits(design, leg)
+    kern = _kernel(design, leg)
+    lo, hi = kern.lower, kern.upper
+    if np.all(np.isfinite(arr)) and np.all(arr >= lo - _LIMIT_TOL) and np.all(arr <= hi + _LIMIT_TOL):
+        return arr
     for k, name in enumerate(names):
         v = arr[k]
         if not math.isfinite(v) or not (lo[k] - _LIMIT_TOL <= v <= hi[k] + _LIMIT_TOL):
@@ -213,12 +271,12 @@ def _jacobian(design: Design, q: np.ndarray, leg: Leg, point: Point) -> tuple[np
     """(point [m], J (3, 6) [m/rad], ankle [m]) by Pinocchio, no input checks."""
     import pinocchio as pin
 
-    model = _model(design, leg)
-    data = model.createData()
-    fid = model.getFrameId(ANKLE_FRAME if point == "ankle" else SOLE_FRAME)
+    kern = _kernel(design, leg)
+    model, data = kern.model, kern.data()
+    fid = kern.frames[ANKLE_FRAME if point == "ankle" else SOLE_FRAME]
     J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
     pin.updateFramePlacements(model, data)
-    ankle = data.oMf[model.getFrameId(ANKLE_FRAME)].translation
+    ankle = data.oMf[kern.frames[ANKLE_FRAME]].translation
     return np.array(data.oMf[fid].translation), np.array(J[:3, :]), np.array(ankle)
 
 
@@ -294,21 +352,19 @@ def _leg_axis(ankle_m: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarra
     return n, t / np.linalg.norm(t)
 
 
-def capability(design: Design, q, *, leg: Leg = "decart", point: Point = "ankle") -> Capability:
-    """The foot's velocity ellipsoid, force polytope and leg-axis loads at pose ``q`` (6,) [rad].
+def foot_numbers(design: Design, q, *, leg: Leg = "decart", point: Point = "ankle") -> FootNumbers:
+    """The numbers of :func:`capability` at pose ``q`` (6,) [rad] but the force polytope (no qhull call).
 
-    Args:
-        design: the leg design (DecARt-S is built from it, :mod:`decart_kin.serial`).
-        q: six joint angles [rad] in the order of :func:`leg_joints` (``ACTUATED_JOINTS`` for DecARt).
-        leg: ``"decart"`` or ``"serial"``.
-        point: ``"ankle"`` (default; on the leg axis) or ``"sole"``.
-
-    Raises:
-        InvalidInput: a bad ``leg``/``point``, or a joint angle outside its range (named, with the range).
+    Same arguments and errors as :func:`capability`; what the explorer's table shows at every pose.
     """
     qa = _check(design, leg, point, q)
+    return _numbers(design, qa, leg, point)
+
+
+def _numbers(design: Design, qa: np.ndarray, leg: Leg, point: Point) -> FootNumbers:
     p, J, ankle = _jacobian(design, qa, leg, point)
-    _, _, qd_max, tau_max = joint_limits(design, leg)
+    kern = _kernel(design, leg)
+    tau_max = kern.torque
     n, t = _leg_axis(ankle, qa)
     axial = J.T @ n
     tangential = J.T @ t
@@ -324,22 +380,45 @@ def capability(design: Design, q, *, leg: Leg = "decart", point: Point = "ankle"
     norm = float(np.linalg.norm(length_col))
     along, across = abs(float(length_col @ n)), float(np.linalg.norm(np.cross(length_col, n)))
     angle = math.atan2(across, along) if norm > _RANK_TOL else 0.0  # atan2: exact near 0, unlike acos
+    return FootNumbers(
+        leg=leg, point=point, q=qa.copy(), point_m=p, jacobian=J,
+        velocity=velocity_ellipsoid(J, kern.speed),
+        leg_axis=n, tangent=t, axial_torque_per_n=axial, tangential_torque_per_n=tangential,
+        max_axial_force_n=max_axial, axial_limited_by=limited, length_motor_axis_angle_rad=angle,
+    )
+
+
+def capability(design: Design, q, *, leg: Leg = "decart", point: Point = "ankle") -> Capability:
+    """The foot's velocity ellipsoid, force polytope and leg-axis loads at pose ``q`` (6,) [rad].
+
+    Args:
+        design: the leg design (DecARt-S is built from it, :mod:`decart_kin.serial`).
+        q: six joint angles [rad] in the order of :func:`leg_joints` (``ACTUATED_JOINTS`` for DecARt).
+        leg: ``"decart"`` or ``"serial"``.
+        point: ``"ankle"`` (default; on the leg axis) or ``"sole"``.
+
+    Raises:
+        InvalidInput: a bad ``leg``/``point``, or a joint angle outside its range (named, with the range).
+    """
+    qa = _check(design, leg, point, q)
+    f = _numbers(design, qa, leg, point)
+    _, _, qd_max, tau_max = joint_limits(design, leg)
     return Capability(
         leg=leg,
         point=point,
         joints=leg_joints(leg),
-        q=qa.copy(),
-        point_m=p,
-        jacobian=J,
+        q=f.q,
+        point_m=f.point_m,
+        jacobian=f.jacobian,
         speed_limits_radps=qd_max,
         torque_limits_nm=tau_max,
-        velocity=velocity_ellipsoid(J, qd_max),
-        force=force_polytope(J, tau_max),
-        leg_axis=n,
-        tangent=t,
-        axial_torque_per_n=axial,
-        tangential_torque_per_n=tangential,
-        max_axial_force_n=max_axial,
-        axial_limited_by=limited,
-        length_motor_axis_angle_rad=angle,
+        velocity=f.velocity,
+        force=force_polytope(f.jacobian, tau_max),
+        leg_axis=f.leg_axis,
+        tangent=f.tangent,
+        axial_torque_per_n=f.axial_torque_per_n,
+        tangential_torque_per_n=f.tangential_torque_per_n,
+        max_axial_force_n=f.max_axial_force_n,
+        axial_limited_by=f.axial_limited_by,
+        length_motor_axis_angle_rad=f.length_motor_axis_angle_rad,
     )

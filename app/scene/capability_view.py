@@ -13,6 +13,7 @@ placement).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Literal
 
@@ -22,7 +23,8 @@ import viser.transforms as vtf
 
 from decart_kin.capability import (
     Capability,
-    capability,
+    FootNumbers,
+    foot_numbers,
     force_polytope,
     joint_limits,
     point_jacobian,
@@ -159,16 +161,13 @@ class CapabilityView:
                 d.polytope.faces = faces
         return True
 
-    def numbers(self, design: Design) -> dict[LegKind, Capability]:
-        """The full capability of each leg at the pose drawn last (for the panel's table)."""
-        out: dict[LegKind, Capability] = {}
-        for leg, q in list(self.q.items()):
-            if leg in self.legs:
-                try:
-                    out[leg] = capability(design, np.asarray(q), leg=leg)
-                except DecartError:
-                    continue
-        return out
+    def numbers(self, design: Design) -> dict[LegKind, FootNumbers]:
+        """The table's numbers of each leg at the pose drawn last (computed now; see :func:`numbers_text`)."""
+        return leg_numbers(design, self.poses())
+
+    def poses(self) -> dict[LegKind, tuple[float, ...]]:
+        """The pose [rad] each shown leg's drawing is for."""
+        return {leg: q for leg, q in self.q.items() if leg in self.legs}
 
     def forget(self) -> None:
         """Drop every drawing whose nodes went with their leg (a design change rebuilt the legs)."""
@@ -181,12 +180,30 @@ class CapabilityView:
             self.detach(leg)
 
 
+def leg_numbers(design: Design, poses: Mapping[LegKind, tuple[float, ...]]) -> dict[LegKind, FootNumbers]:
+    """:func:`decart_kin.capability.foot_numbers` of each leg at its pose (legs whose pose is refused left out)."""
+    out: dict[LegKind, FootNumbers] = {}
+    for leg, q in poses.items():
+        try:
+            out[leg] = foot_numbers(design, np.asarray(q), leg=leg)
+        except DecartError:
+            continue
+    return out
+
+
+def numbers_text(view: View, design: Design, poses: Mapping[LegKind, tuple[float, ...]]) -> str:
+    """The panel's table for ``view`` at these poses ('' for the views without one); no scene access."""
+    if view not in ("velocity", "force"):
+        return ""
+    return summary(leg_numbers(design, poses))
+
+
 def explain(view: View) -> str:
     """The panel's sentence for a view (with its drawing scale)."""
     return EXPLAIN[view].format(vs=1000 * VELOCITY_SCALE, fs=100_000 * FORCE_SCALE)
 
 
-def summary(caps: dict[LegKind, Capability]) -> str:
+def summary(caps: Mapping[LegKind, Capability | FootNumbers]) -> str:
     """A small table comparing the legs' capability numbers at the current pose."""
     if not caps:
         return ""
@@ -194,7 +211,7 @@ def summary(caps: dict[LegKind, Capability]) -> str:
     lines = ["| at the ankle | " + " | ".join(names[k] for k in caps) + " |",
              "|---|" + "---|" * len(caps)]
 
-    def row(label: str, fn) -> None:
+    def row(label: str, fn: Callable[[Capability | FootNumbers], str]) -> None:
         lines.append(f"| {label} | " + " | ".join(fn(c) for c in caps.values()) + " |")
 
     row("fastest foot speed [m/s]", lambda c: f"{c.velocity.semi_axes_mps[0]:.1f}")

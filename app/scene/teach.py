@@ -19,11 +19,12 @@ from decart_kin.serial import SERIAL_ACTUATED_JOINTS
 from decart_kin.twin_swing import TwinSwing, twin_swing
 
 from .camera import PRESET_LABELS, PRESETS, Preset
-from .capability_view import VIEW_LABELS, VIEWS, View, explain
+from .capability_view import VIEW_LABELS, VIEWS, View, explain, numbers_text
 from .events import AnimationFrame, PoseChanged
 from .leg import LegView
 from .lesson import LessonPanel
 from .lesson_clips import ClipData, build_clip, twin
+from .offlock import Job, LatestOnly
 from .session import Session
 from .teach_scene import TeachScene
 from .timeline import Timeline
@@ -80,6 +81,7 @@ class TeachPanel:
             box.on_update(functools.partial(self._toggle, box, key))
         self.camera.on_click(lambda e: self._camera(str(e.target.value)))
         self.cap_view.on_update(lambda _: self._capability())
+        self.cap_worker = LatestOnly(s, "teach-capability")
         self.b_length.on_click(lambda _: self.one_motor("length_only"))
         self.b_pitch.on_click(lambda _: self.one_motor("pitch_only"))
         self.b_swing.on_click(lambda _: self.swing_both())
@@ -115,14 +117,23 @@ class TeachPanel:
             self.cap_text.content = f"This view cannot be drawn for this design: {exc}"
             return
         self.cap_text.content = explain(view) if view != "none" else ""
-        self.s.defer("teach_capability", self._show_capability)
+        self._queue_numbers()
 
     def _capability_later(self) -> None:
         if self.scene.display.capability in ("velocity", "force"):
-            self.s.defer("teach_capability", self._show_capability)
+            self._queue_numbers()
 
-    def _show_capability(self) -> None:
-        self.cap_numbers.content = self.scene.capability_numbers()
+    def _queue_numbers(self) -> None:
+        """Recompute the numbers table off the session lock for the poses drawn now (shown if still current)."""
+        with self.s.lock:
+            want = self.scene.capability_request()
+
+        def current() -> bool:  # same view, the same design object, the same poses drawn
+            view, design, poses = self.scene.capability_request()
+            return view == want[0] and design is want[1] and poses == want[2]
+
+        self.cap_worker.submit(Job(compute=functools.partial(numbers_text, *want),
+                                   show=functools.partial(setattr, self.cap_numbers, "content"), current=current))
 
     # -- free play ---------------------------------------------------------------------
     def one_motor(self, clip_name: str) -> None:

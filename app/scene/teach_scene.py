@@ -15,11 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from decart_kin.design import Design
 from decart_kin.serial import SERIAL_ACTUATED_JOINTS
 
 from .axis_view import AxisView
 from .camera import Preset, preset_view
-from .capability_view import CapabilityView, View, summary
+from .capability_view import CapabilityView, LegKind, View, numbers_text
 from .events import AnimationFrame, DesignChanged, LessonFocus, PoseChanged
 from .knee_view import KneeView
 from .labels import PartLabels, decart_labels
@@ -116,10 +117,12 @@ class TeachScene:
             self.capability.on_pose("serial", d, self.serial.q)
 
     def capability_numbers(self) -> str:
-        """The table comparing both legs' capability at the poses drawn (computed on demand, off the pose path)."""
-        if self.display.capability not in ("velocity", "force"):
-            return ""
-        return summary(self.capability.numbers(self.s.design))
+        """The table comparing both legs' capability at the poses drawn (computed now; the panel: off the lock)."""
+        return numbers_text(*self.capability_request())
+
+    def capability_request(self) -> tuple[View, Design, dict[LegKind, tuple[float, ...]]]:
+        """What the capability table is for now: (view, design, pose of each leg drawn); take it under the lock."""
+        return self.display.capability, self.s.design, self.capability.poses()
 
     def _on_frame(self, e: AnimationFrame) -> None:
         if e.serial_joints is not None:

@@ -1,0 +1,64 @@
+"""The Capability folder's numbers table: the numbers of the poses drawn, computed off the session lock."""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+
+import app.scene.teach as teach_module
+from app.scene.capability_view import summary
+from app.scene.target import Target
+from decart_kin.capability import capability
+
+
+def _views_on(tab) -> None:
+    teach = tab.panels.teach
+    teach.show_serial.value = True
+    teach.cap_view.value = "Velocity ellipsoid"
+
+
+def test_the_table_shows_capability_at_the_poses_drawn(tab, wait_for):
+    s, teach = tab.session, tab.panels.teach
+    _views_on(tab)
+    s.set_target(Target(0.05, 0.0, 0.55, 0.0, 0.0, 0.0))
+    wait_for(lambda: teach.cap_worker.idle and teach.cap_worker.shown > 0, what="the numbers table")
+    with s.lock:
+        q_d, q_s = s.q, teach.scene.serial.q
+        shown = teach.cap_numbers.content
+    assert q_s is not None
+    want = summary({"decart": capability(s.design, np.array(q_d)),
+                    "serial": capability(s.design, np.array(q_s), leg="serial")})
+    assert shown == want and "push along the leg axis" in shown
+    teach.cap_view.value = "None"
+    wait_for(lambda: teach.cap_worker.idle and teach.cap_numbers.content == "", what="the table cleared")
+
+
+def test_pose_updates_never_wait_for_the_table_and_a_stale_table_is_not_shown(tab, wait_for, monkeypatch):
+    s, teach = tab.session, tab.panels.teach
+    _views_on(tab)
+    wait_for(lambda: teach.cap_worker.idle, what="the first table")
+    entered, release = threading.Event(), threading.Event()
+    real = teach_module.numbers_text
+
+    def slow(*args):
+        entered.set()
+        release.wait(10)
+        return real(*args)
+
+    monkeypatch.setattr(teach_module, "numbers_text", slow)
+    dropped = teach.cap_worker.dropped
+    s.set_target(Target(0.0, 0.0, 0.6, 0.0, 0.0, 0.0))
+    assert entered.wait(10), "the table's computation did not start"
+    # the computation is running: a pose update must not wait for it (it would if the lock were held)
+    done = threading.Event()
+    threading.Thread(target=lambda: (s.set_target(Target(0.08, 0.0, 0.5, 0.0, 0.0, 0.0)), done.set()),
+                     daemon=True).start()
+    assert done.wait(10), "the pose update waited for the numbers table"
+    release.set()
+    wait_for(lambda: teach.cap_worker.idle and teach.cap_worker.dropped > dropped, what="the stale table dropped")
+    wait_for(lambda: teach.cap_worker.idle, what="the table of the last pose")
+    with s.lock:
+        want = summary({"decart": capability(s.design, np.array(s.q)),
+                        "serial": capability(s.design, np.array(teach.scene.serial.q), leg="serial")})
+        assert teach.cap_numbers.content == want  # the last pose's numbers, never the first one's
