@@ -71,6 +71,19 @@ class FastFinished(FastUpdated):
     """Every leg of a FAST run is done, failed or cancelled (published once per run, after its last update)."""
 
 
+@dataclass(frozen=True)
+class FastWanted(Event):
+    """A panel needs FAST of both legs for the tab's current design (the FAST panel runs it unless it has it).
+
+    Attributes:
+        design_digest: the design it is wanted for.
+        after_design_change: True when asked because the design just changed (a live FAST re-runs by itself).
+    """
+
+    design_digest: str
+    after_design_change: bool = False
+
+
 AnimationOwner = Literal["teach_motor", "teach_twin", "fast_replay", "lesson"]
 
 

@@ -16,7 +16,7 @@ import viser
 from decart_kin.fast import FastResult
 from decart_kin.fast.plot import limit_chart
 
-from .events import LEGS, AnimationStopped, FastFinished, FastUpdated, LegName
+from .events import LEGS, AnimationStopped, FastFinished, FastUpdated, FastWanted, LegName
 from .fast_chart import charts
 from .fast_format import limiting_text, results_table, trial_lines
 from .fast_replay import REPLAY_SPEEDS, FastReplay
@@ -69,10 +69,21 @@ class FastPanel:
         self.chart_leg.on_update(lambda _: self._draw_charts())
         s.events.subscribe(FastUpdated, self._on_fast)
         s.events.subscribe(FastFinished, self._on_finished)
+        s.events.subscribe(FastWanted, self._on_wanted)
         s.events.subscribe(AnimationStopped, self._on_animation_stopped)
 
     def _run(self) -> None:
         self.runs.run()
+
+    def _on_wanted(self, e: FastWanted) -> None:
+        """Another panel (the lesson's FAST step) needs this design's FAST: run unless it is running or done."""
+        if e.design_digest != self.s.design.digest() or (e.after_design_change and self.runs.live):
+            return  # stale, or the live re-run after the change is coming by itself
+        runs = self.runs
+        have = runs.design_digest == e.design_digest and (
+            not runs.finished or all(runs.results.get(leg) is not None for leg in LEGS))
+        if not have:
+            runs.run()
 
     # drawing the runs (under the session lock) ------------------------------
     def _on_fast(self, e: FastUpdated) -> None:

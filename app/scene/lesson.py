@@ -17,7 +17,7 @@ import viser
 from decart_kin.errors import DecartError
 from decart_kin.serial import SERIAL_ACTUATED_JOINTS
 
-from .events import AnimationFrame, FastFinished
+from .events import LEGS, AnimationFrame, DesignChanged, FastFinished, FastUpdated, FastWanted
 from .lesson_clips import ClipData, build_clip
 from .lesson_steps import STEPS, Step
 from .session import Session
@@ -43,15 +43,18 @@ class LessonPanel:
         self.back = g.add_button("Back", disabled=True, icon=viser.Icon.ARROW_LEFT)
         self.next = g.add_button("Start", icon=viser.Icon.ARROW_RIGHT)
         self.body = g.add_markdown("")
+        self.fast_text = g.add_markdown("")  #: step 7: FAST of both legs for the tab's design (progress, then numbers)
         self.timeline = Timeline(s, "lesson")
         self.chart_folder = g.add_folder("Chart", expand_by_default=True)
         self.chart: viser.GuiUplotHandle | None = None
         self.step = 0
         self.clip: ClipData | None = None
-        self.fast_s: dict[str, float] = {}  #: FAST [s] per leg from this tab's latest finished run
+        self.fast_s: dict[str, float] = {}  #: FAST [s] per leg of the tab's design ({} until its run is done)
+        self.fast_run: FastUpdated | None = None  #: the tab's latest FAST update (any design)
         self.back.on_click(lambda _: self.go(self.step - 1))
         self.next.on_click(lambda _: self.go(self.step + 1))
-        s.events.subscribe(FastFinished, self._on_fast)
+        s.events.subscribe(FastUpdated, self._on_fast)  # FastFinished too (a subclass)
+        s.events.subscribe(DesignChanged, lambda _: self._on_design())
 
     @property
     def current(self) -> Step | None:
@@ -74,6 +77,7 @@ class LessonPanel:
                 return
             self.header.content = f"**Step {n} of {len(STEPS)}: {step.title}**"
             self.body.content = step.text
+            self._want_fast(after_design_change=False)
             self.scene.set_display(serial=step.serial)
             s.leg.frame.visible = step.decart
             s.gizmo.visible = False  # the lesson drives the leg; the gizmo comes back when it is left
@@ -95,6 +99,7 @@ class LessonPanel:
     def _leave(self) -> None:
         self.header.content = START_TEXT
         self.body.content = ""
+        self.fast_text.content = ""
         self.s.leg.frame.visible = True
         self.s.gizmo.visible = True
         self.scene.highlight(())
@@ -116,23 +121,64 @@ class LessonPanel:
 
     def _caption(self, step: Step) -> str:
         text = f"*Watch:* {step.watch}"
-        if step.clip == "fast_both":
-            if self.fast_s:
-                parts = [f"{leg} {v:.3f} s" for leg, v in self.fast_s.items()]
-                text += f"  \nThis tab's FAST run: {', '.join(parts)}."
-                if len(self.fast_s) == 2:
-                    a, b = self.fast_s.get("DecARt"), self.fast_s.get("DecARt-S")
-                    if a and b:
-                        text += f" DecARt-S needs {b / a:.2f}× DecARt's time."
-            else:
-                text += "  \nRun FAST (FAST tab) for this design's numbers; this replays the swing at 1.5 s."
+        if step.clip == "fast_both" and not self.fast_s:
+            text += "  \nUntil this design's FAST is in, the swing is replayed at 1.5 s."
         return text
 
     def _fast_duration(self) -> float | None:
         return self.fast_s.get("DecARt")
 
-    def _on_fast(self, e: FastFinished) -> None:
-        self.fast_s = {leg: float(r.fast_s) for leg, r in e.results.items() if r is not None and r.fast_s}
+    # -- step 7: FAST of both legs for the tab's design ---------------------------------
+    def _fast_step(self) -> bool:
+        step = self.current
+        return step is not None and step.clip == "fast_both"
+
+    def _want_fast(self, after_design_change: bool) -> None:
+        """At the FAST step: show this design's FAST, asking the FAST panel to run it when the tab has none."""
+        if not self._fast_step():
+            self.fast_text.content = ""
+            return
+        digest = self.s.design.digest()
+        r = self.fast_run
+        if r is None or r.design_digest != digest or (isinstance(r, FastFinished) and not self.fast_s):
+            self.s.events.publish(FastWanted(design_digest=digest, after_design_change=after_design_change))
+        self._show_fast()
+
+    def _show_fast(self) -> None:
+        """The FAST line of step 7, for the tab's current design only (never another design's numbers)."""
+        if not self._fast_step():
+            self.fast_text.content = ""
+            return
+        r, digest = self.fast_run, self.s.design.digest()
+        if self.fast_s:
+            parts = [f"{leg} **{self.fast_s[leg]:.3f} s**" for leg in LEGS if leg in self.fast_s]
+            text = f"**FAST of this design** (this tab's run): {', '.join(parts)}."
+            a, b = self.fast_s.get("DecARt"), self.fast_s.get("DecARt-S")
+            if a and b:
+                text += f" DecARt-S needs **{b / a:.2f}×** DecARt's time."
+        elif r is not None and r.design_digest == digest and not isinstance(r, FastFinished):
+            status = ", ".join(f"{leg} {r.status.get(leg, 'queued')}" for leg in LEGS)
+            text = f"**FAST of this design: running** ({100 * r.progress:.0f} %): {status}."
+        elif r is not None and r.design_digest == digest:
+            text = f"**FAST of this design could not be computed:** {r.message or 'a leg failed'}."
+        else:
+            text = "**FAST of this design:** starting…"
+        self.fast_text.content = text
+
+    def _on_fast(self, e: FastUpdated) -> None:
+        self.fast_run = e
+        if e.design_digest != self.s.design.digest():
+            return  # another design's run (the design changed since): never shown
+        if isinstance(e, FastFinished):
+            self.fast_s = {leg: float(r.fast_s) for leg, r in e.results.items() if r is not None and r.fast_s}
+            if self._fast_step() and self.fast_s:
+                self.go(self.step)  # replay the swing at this design's FAST duration, with the numbers
+                return
+        self._show_fast()
+
+    def _on_design(self) -> None:
+        self.fast_s = {}  # they were the old design's
+        self._want_fast(after_design_change=True)
 
     def _chart(self, clip: ClipData | None) -> None:
         if self.chart is not None:

@@ -33,6 +33,15 @@ def test_walk_every_lesson_step_with_screenshots(page, server):
         visible_text(page, f"Step {n} of {len(STEPS)}: {step.title}").wait_for(timeout=20_000)
         wait_session(server, page, lambda s, n=n: s["teach"]["lesson_step"] == n, f"the server at step {n}")
         visible_text(page, step.watch.split(";")[0][:40]).wait_for(timeout=20_000)  # the caption of its animation
+        if step.clip == "fast_both":  # no FAST run yet: the step starts one and shows this design's numbers
+            visible_text(page, "FAST of this design (this tab's run)").wait_for(timeout=120_000)
+            s = wait_session(server, page, lambda s: all(s["fast"].get(leg) for leg in ("DecARt", "DecARt-S")),
+                             "both legs' FAST in the tab")
+            digest = s["design_digest"]
+            for leg in ("DecARt", "DecARt-S"):
+                r = s["fast"][leg]
+                assert r["design_digest"] == digest  # this design's run, not another's
+                visible_text(page, f"{leg} {r['fast_s']:.3f} s").wait_for(timeout=10_000)
         time.sleep(1.2)  # let the animation run into its swing
         if n == 1:
             wait(lambda: canvas(page) != before, "the first step's pixels", timeout_s=20)

@@ -206,3 +206,39 @@ def test_the_handout_is_the_lesson_as_the_explorer_shows_it():
 
     doc = Path(__file__).resolve().parents[2] / "docs" / "teach.md"
     assert doc.read_text(encoding="utf-8") == handout(), "run: python -m app.scene.lesson_handout > docs/teach.md"
+
+
+def test_the_fast_step_runs_and_shows_fast_of_this_design_only(tab, wait_for):
+    """Entering step 7 with no FAST run starts one, shows its progress, then both legs' FAST of this design."""
+    from app.scene.events import FastFinished, FastUpdated
+
+    s, lesson, fast = tab.session, tab.panels.teach.lesson, tab.panels.fast
+    seen: list[FastUpdated] = []
+    s.events.subscribe(FastUpdated, seen.append)
+    n = next(i for i, st in enumerate(STEPS, start=1) if st.clip == "fast_both")
+    assert fast.runs.run_count == 0
+    lesson.go(n)
+    assert fast.runs.run_count == 1 and fast.runs.design_digest == s.design.digest()  # the step started it
+    assert "FAST of this design" in lesson.fast_text.content and " s**" not in lesson.fast_text.content
+    wait_for(lambda: any(isinstance(e, FastFinished) for e in seen), timeout_s=120, what="the run")
+    with s.lock:
+        text = lesson.fast_text.content
+        res = fast.runs.results
+    for leg in ("DecARt", "DecARt-S"):
+        assert f"{leg} **{res[leg].fast_s:.3f} s**" in text  # the FAST panel's own result for this design
+    assert lesson.timeline.clip.duration_s == pytest.approx(res["DecARt"].fast_s)  # replayed at its duration
+    lesson.go(n - 1)
+    assert lesson.fast_text.content == ""
+    lesson.go(n)  # back at step 7: the result is current, no new run
+    assert fast.runs.run_count == 1 and f"{res['DecARt'].fast_s:.3f} s" in lesson.fast_text.content
+    # another design: the old numbers go at once; the new design's come from its own run
+    old = text
+    tab.panels.design.apply("thigh_mass", round(s.design.values()["thigh_mass"] + 0.2, 3))
+    assert lesson.fast_text.content != old and " s**" not in lesson.fast_text.content
+    digest = s.design.digest()
+    wait_for(lambda: any(isinstance(e, FastFinished) and e.design_digest == digest for e in seen),
+             timeout_s=120, what="the new design's run")
+    with s.lock:
+        assert fast.runs.design_digest == digest
+        assert f"DecARt **{fast.runs.results['DecARt'].fast_s:.3f} s**" in lesson.fast_text.content
+    s.stop_animation()
