@@ -10,35 +10,46 @@ import pytest
 from decart_kin.study.schedule import LaneScheduler, batches, lane_bounds
 
 
-def test_lanes_are_contiguous_and_start_on_grid_rows():
+def test_lanes_are_contiguous_start_on_grid_rows_and_the_second_runs_backwards():
     s = LaneScheduler(list(range(64)), workers=2, batch_size=8, row=8)
     lanes = s.lanes()
-    assert [b for lane in lanes for b in lane] == batches(list(range(64)), 8)
-    assert [lane[0][0] for lane in lanes] == [0, 32]
+    assert lanes[0] == batches(list(range(32)), 8)  # 0..31, forwards
+    assert lanes[1] == batches(list(range(32, 64)), 8, reverse=True) == [list(range(k, k - 8, -1))
+                                                                         for k in (63, 55, 47, 39)]
+    assert not s.reverse(0) and s.reverse(1)  # the lanes start at the grid's two corners
     assert lane_bounds(20, 2, row=8) == [0, 8, 20]  # the cut moves from 10 to a row start
     assert lane_bounds(3, 4) == [0, 1, 2, 3]  # fewer points than workers: one point a lane
+
+
+def test_mirrored_neighbours_are_the_forward_ones_of_the_mirrored_grid():
+    from decart_kin.study import space_from_args
+
+    s = space_from_args(vary=["leg_length_motor.velocity=8:32:4", "leg_pitch_motor.effort=60:240:5"])
+    last = s.size - 1
+    for i in range(s.size):
+        assert s.neighbours(i, reverse=True) == tuple(-1 if j < 0 else last - j for j in s.neighbours(last - i))
 
 
 def test_a_lane_hands_out_its_next_batch_only_after_the_last_finished():
     s = LaneScheduler(list(range(64)), workers=2, batch_size=8, row=8)
     first = s.take()
-    assert first == [(0, list(range(0, 8))), (1, list(range(32, 40)))]
+    assert first == [(0, list(range(0, 8))), (1, list(range(63, 55, -1)))]
     assert s.take() == []  # both workers busy
     s.done(1)
-    assert s.take() == [(1, list(range(40, 48)))]  # the lane that finished, with the rows above it done
+    assert s.take() == [(1, list(range(55, 47, -1)))]  # the lane that finished, with the rows after it done
 
 
 def test_an_idle_worker_steals_the_back_half_of_the_longest_lane():
     s = LaneScheduler(list(range(8)), workers=2, batch_size=1)
     a, b = s.take()
-    for _ in range(3):  # lane 1 (points 4..7) finishes point after point, lane 0 is still on point 0
+    for _ in range(3):  # lane 1 (points 7..4, backwards) finishes point after point, lane 0 is still on point 0
         s.done(b[0])
         (b,) = s.take()
     s.done(b[0])
-    assert b[1] == [7]
+    assert b[1] == [4]
     (stolen,) = s.take()
     assert stolen[1] == [2]  # lane 0 still held 1, 2, 3: its back half (2, 3) became the idle worker's lane
-    assert s.lanes() == [[[1]], [[3]]]
+    assert s.lanes() == [[[1]], [[3]]] and not s.reverse(stolen[0])  # walked like the lane it came from
 
 
 @pytest.mark.parametrize("seed", range(20))
@@ -83,7 +94,7 @@ def test_a_study_worker_runs_single_threaded_blas(monkeypatch):
 
 def test_the_last_batch_of_a_lane_is_split_for_an_idle_worker():
     s = LaneScheduler(list(range(12)), workers=2, batch_size=4)
-    (a, first), (b, _) = s.take()  # lanes 0..5 and 6..11: batches [0-3] [4-5], [6-9] [10-11]
+    (a, first), (b, _) = s.take()  # lanes 0..5 and 11..6: batches [0-3] [4-5], [11-8] [7-6]
     assert first == [0, 1, 2, 3]
     s.done(b)
     (b2,) = s.take()

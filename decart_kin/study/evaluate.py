@@ -167,7 +167,7 @@ def evaluate_batch(base_toml: str, params: Any, tasks: Sequence[PointTask], warm
                     return None if src is None or i < 0 else src.get(prefix)
 
                 left, up, diag, left2, up2, diag2 = (at(i) for i in task.refs)
-                if up is None or diag is None:  # the row above may still be running on another worker
+                if up is None:  # the row above may still be running on another worker: two rows back
                     up, diag = up2, diag2
                 h = predict(left, up, diag, left2)
                 hints[prefix] = h if h is not None else _LAST.get(prefix)

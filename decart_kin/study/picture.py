@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -20,6 +20,7 @@ from .plot import fast_lines_axes, ratio_map_axes, require_matplotlib
 
 #: Colour of the mark around the selected point.
 SELECTED_COLOUR = "#ff2a2a"
+PictureKind = Literal["map", "lines"]
 
 
 @dataclass(frozen=True)
@@ -38,7 +39,7 @@ class Picture:
     image: np.ndarray
     targets: tuple[tuple[int, float, float], ...]
     radius_px: float
-    kind: str
+    kind: PictureKind
     selected: int | None = None
 
     @property
@@ -103,7 +104,7 @@ def render_picture(rows: Sequence[Mapping[str, Any]], keys: Sequence[str], selec
             x, y = at[selected]
             ax.add_patch(Rectangle((x - w / 2, y - h / 2), w, h, fill=False, edgecolor=SELECTED_COLOUR,
                                    linewidth=3.0, zorder=5))
-        kind = "map"
+        kind: PictureKind = "map"
     else:
         xkey = (varied or list(keys))[-1]
         fig, ax, lines_at = fast_lines_axes(plt, rows, xkey, None, 6)

@@ -130,8 +130,9 @@ def run_study(space: Space, out_dir: str | Path, base: Design | None = None, par
     own = backend is None
     backend = backend if backend is not None else LocalPool()
     size = batch_size or max(1, min(16, math.ceil(len(missing) / (6 * backend.workers)) if missing else 1))
-    # One contiguous lane of neighbouring points per worker, one batch of a lane in flight: a batch
-    # starts with the rows above it finished, so its warm starts stay local (see schedule.py).
+    # One contiguous lane of neighbouring points per worker (every second one walked backwards), one
+    # batch of a lane in flight: a batch starts with the rows before it finished, so its warm starts
+    # stay local (see schedule.py).
     lanes = LaneScheduler(missing, backend.workers, size, row=space.row_length)
     base_toml = dumps(base)
     bar = None
@@ -154,7 +155,8 @@ def run_study(space: Space, out_dir: str | Path, base: Design | None = None, par
 
     def submit() -> None:
         for lane, idx in lanes.take():
-            tasks = [PointTask(i, ids[i], points[i], refs(i)) for i in idx]
+            back = lanes.reverse(lane)
+            tasks = [PointTask(i, ids[i], points[i], refs(i, back)) for i in idx]
             fut = backend.submit(evaluate_batch, base_toml, params, tasks, warm, known_for(tasks) if warm else None)
             pending[fut] = lane
 

@@ -6,9 +6,13 @@ across workers (worker A computes grid row 0 while worker B starts row 1 without
 point then needs more trials. A :class:`LaneScheduler` instead cuts the missing points into one
 contiguous lane per worker (lane boundaries on grid-row starts where possible) and keeps at most one
 batch of each lane in flight, so every batch after a lane's first starts with the rows above it
-finished. A worker whose lane runs dry takes the back half of the longest remaining lane (work
-stealing; down to half a batch), so no worker idles while points are left. The results do not depend on the order
-(a warm start changes the number of trials, never the FAST); only the trials per point do.
+finished. Every second lane runs backwards, from its last point to its first (with mirrored
+neighbours, :meth:`Space.neighbours` ``reverse``): on 2 workers the lanes start at the grid's two
+corners and meet in the middle, so no lane starts cold inside the grid (where a row without the
+row above it costs far more trials than at an edge). A worker whose lane runs dry takes the back
+half of the longest remaining lane (work stealing; down to half a batch), so no worker idles while
+points are left. The results do not depend on the order (a warm start changes the number of
+trials, never the FAST); only the trials per point do.
 """
 
 from __future__ import annotations
@@ -17,11 +21,15 @@ from collections import deque
 from collections.abc import Sequence
 
 
-def batches(indices: Sequence[int], size: int) -> list[list[int]]:
-    """Consecutive runs of point indices, each at most ``size`` long (a gap in the indices starts a new run)."""
+def batches(indices: Sequence[int], size: int, reverse: bool = False) -> list[list[int]]:
+    """Consecutive runs of point indices, each at most ``size`` long (a gap in the indices starts a new run).
+
+    ``reverse``: the indices from the last to the first, in descending runs.
+    """
     out: list[list[int]] = []
-    for i in indices:
-        if out and len(out[-1]) < size and out[-1][-1] == i - 1:
+    step = 1 if reverse else -1
+    for i in (sorted(indices, reverse=True) if reverse else indices):
+        if out and len(out[-1]) < size and out[-1][-1] == i + step:
             out[-1].append(i)
         else:
             out.append([i])
@@ -60,10 +68,12 @@ class LaneScheduler:
         self.workers = max(1, workers)
         cuts = lane_bounds(len(missing), self.workers, row)
         self._lanes: dict[int, deque[list[int]]] = {}
+        self._reverse: dict[int, bool] = {}
         for k in range(len(cuts) - 1):
             part = list(missing[cuts[k]:cuts[k + 1]])
             if part:
-                self._lanes[k] = deque(batches(part, max(1, batch_size)))
+                self._reverse[k] = k % 2 == 1
+                self._lanes[k] = deque(batches(part, max(1, batch_size), reverse=self._reverse[k]))
         self._next_lane = len(self._lanes)
         self._busy: set[int] = set()
 
@@ -81,8 +91,15 @@ class LaneScheduler:
         """The queued batches of every lane (a copy, for inspection)."""
         return [list(q) for q in self._lanes.values()]
 
+    def reverse(self, lane: int) -> bool:
+        """Whether ``lane`` runs backwards (its batches' points in descending order, mirrored neighbours)."""
+        return self._reverse.get(lane, False)
+
     def take(self) -> list[tuple[int, list[int]]]:
-        """(lane, batch) pairs to submit now, until every worker has a batch or nothing is left."""
+        """(lane, batch) pairs to submit now, until every worker has a batch or nothing is left.
+
+        A batch's points are in the order to compute them (descending on a backward lane).
+        """
         out: list[tuple[int, list[int]]] = []
         while self.in_flight < self.workers:
             lane = next((k for k, q in self._lanes.items() if q and k not in self._busy), None)
@@ -123,6 +140,7 @@ class LaneScheduler:
         lane = self._next_lane
         self._next_lane += 1
         self._lanes[lane] = deque(tail)
+        self._reverse[lane] = self._reverse.get(longest, False)  # the same walk: its neighbours are done first
         if not q and longest not in self._busy:
             del self._lanes[longest]
         return lane

@@ -188,24 +188,31 @@ class Space:
         inner = [len(c.actuators) for c in self.choices] + [a.n for a in self.axes]
         return 1 if self.ranges or not inner else inner[-1]
 
-    def neighbours(self, i: int) -> tuple[int, int, int, int, int, int]:
+    def neighbours(self, i: int, reverse: bool = False) -> tuple[int, int, int, int, int, int]:
         """Indices of point ``i``'s warm-start neighbours (left, up, diag, left2, up2, diag2; -1 for none).
 
         Left is one step back along the fastest-varying grid axis, up one step back along the next
         axis (up2 two steps), diag/diag2 back along both; a sampled study has no grid, so none.
+        ``reverse`` mirrors them (one step *forward* along each axis): the neighbours of a point
+        when the grid is walked from its last point back to its first.
         """
         inner = [len(c.actuators) for c in self.choices] + [a.n for a in self.axes]
         if self.ranges or not inner:
             return (-1, -1, -1, -1, -1, -1)
         n = inner[-1]
+        rows = inner[-2] if len(inner) >= 2 else 1
         col = i % n
-        row = (i // n) % inner[-2] if len(inner) >= 2 else 0
-        left = i - 1 if col >= 1 else -1
-        left2 = i - 2 if col >= 2 else -1
-        up = i - n if row >= 1 else -1
-        diag = up - 1 if up >= 0 and col >= 1 else -1
-        up2 = i - 2 * n if row >= 2 else -1
-        diag2 = up2 - 1 if up2 >= 0 and col >= 1 else -1
+        row = (i // n) % rows
+        if reverse:  # mirror: column n-1-col and row rows-1-row, steps of +1 and +n
+            col, row, step, line = n - 1 - col, rows - 1 - row, 1, n
+        else:
+            step, line = -1, -n
+        left = i + step if col >= 1 else -1
+        left2 = i + 2 * step if col >= 2 else -1
+        up = i + line if row >= 1 else -1
+        diag = up + step if up >= 0 and col >= 1 else -1
+        up2 = i + 2 * line if row >= 2 else -1
+        diag2 = up2 + step if up2 >= 0 and col >= 1 else -1
         return (left, up, diag, left2, up2, diag2)
 
     def _samples(self) -> list[dict[str, float]]:
