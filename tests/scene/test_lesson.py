@@ -242,3 +242,42 @@ def test_the_fast_step_runs_and_shows_fast_of_this_design_only(tab, wait_for):
         assert fast.runs.design_digest == digest
         assert f"DecARt **{fast.runs.results['DecARt'].fast_s:.3f} s**" in lesson.fast_text.content
     s.stop_animation()
+
+
+def _anchors(leg, labels) -> dict[str, np.ndarray]:
+    """Each label's anchor in the world, composed from the scene's own nodes (the leg root, its joint frames)."""
+    nodes = {leg.frame.name: leg.frame, **{h.name: h for _, h in leg.joint_frames}}
+    out = {}
+    for key, h in labels.handles.items():
+        T = vtf.SE3.identity()
+        parts = h.name.split("/")
+        for i in range(2, len(parts)):
+            prefix = "/".join(parts[:i])
+            if prefix in nodes:
+                T = T @ _se3(nodes[prefix])
+        out[key] = T @ np.asarray(h.position, float)
+    return out
+
+
+def test_labels_stand_apart_at_the_default_pose_with_leaders_to_their_parts(tab):
+    """No two labels share a spot: >= 8 cm apart in 3D and >= 5 cm in the side view (x-z), both legs."""
+    teach = tab.panels.teach
+    teach.show_serial.value = True
+    legs = {"decart": (tab.session.leg, teach.scene.labels),
+            "serial": (teach.scene.serial.leg, teach.scene.serial.labels)}
+    for name, (leg, labels) in legs.items():
+        pts = _anchors(leg, labels)
+        assert len(pts) >= 5, name
+        keys = sorted(pts)
+        worst = min((float(np.linalg.norm(pts[a] - pts[b])), a, b) for i, a in enumerate(keys) for b in keys[i + 1:])
+        side = min((float(np.linalg.norm((pts[a] - pts[b])[[0, 2]])), a, b)
+                   for i, a in enumerate(keys) for b in keys[i + 1:])
+        assert worst[0] >= 0.08, f"{name}: labels {worst[1]} and {worst[2]} are {worst[0]:.3f} m apart"
+        assert side[0] >= 0.05, f"{name}: in the side view {side[1]} and {side[2]} are {side[0]:.3f} m apart"
+        for key, line in labels.leaders.items():  # a leader runs from the part to its label's anchor
+            seg = np.asarray(line.points, float)[0]
+            np.testing.assert_allclose(seg[1], labels.handles[key].position, atol=1e-6)
+            assert np.linalg.norm(seg[1] - seg[0]) > 0.03
+    assert {"hip", "motor_pitch", "motor_ankle_a", "motor_ankle_b", "motor_length"} <= set(legs["decart"][1].leaders)
+    teach.show_labels.value = False
+    assert not any(h.visible for h in teach.scene.labels.leaders.values())
