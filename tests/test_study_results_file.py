@@ -122,3 +122,24 @@ def test_broken_metadata_and_unknown_actuators_are_refused():
     sch = pa.Table.from_pylist(rows).schema.with_metadata(
         {"decart_study": json.dumps({"columns": ["leg_pitch_motor"]})})
     _refused(parquet_bytes(rows, sch=sch), "no_such_motor", "catalogue")
+
+
+def test_damaged_files_are_refused_never_a_crash():
+    import random
+
+    good = parquet_bytes(grid_rows())
+    rng = random.Random(1)
+    refused = 0
+    for _ in range(200):  # random byte changes and truncations of a good file
+        b = bytearray(good)
+        for _ in range(rng.randint(1, 8)):
+            b[rng.randrange(len(b))] = rng.randrange(256)
+        if rng.random() < 0.2:
+            b = b[:rng.randrange(8, len(b))] + b[-4:]
+        try:
+            res = read_results(bytes(b))
+        except InvalidInput:
+            refused += 1
+            continue
+        assert all(r["valid"] in (True, False) for r in res.rows)  # what passes, passed every check
+    assert refused > 150
