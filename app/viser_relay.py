@@ -1,7 +1,9 @@
 """The 3D scene through the app's own port: viser's client page at ``/viser/``, its websocket relayed at ``/viser``.
 
 viser 1.1.1 runs its own websocket server and offers no hook to check a handshake's ``Host``, ``Origin`` or a
-token. So the explorer binds viser to ``127.0.0.1`` only and reaches it through this relay: the browser loads
+token. So the explorer binds viser to ``127.0.0.1`` only, on a port browsers refuse to open
+(:mod:`app.viser_port`), and reaches it through this relay (a Python client, to which that port is like any
+other): the browser loads
 viser's bundled client from ``/viser/`` (it connects back to ``ws(s)://<the same host>/viser``), and the
 websocket handshake passes :class:`app.security.AccessGuard` like every HTTP request before any byte is relayed.
 """

@@ -25,7 +25,10 @@ class Health(BaseModel):
 
 @router.get("/health", response_model=Health)
 def health(state: State) -> Health:
-    """Liveness; ``viser_port`` is the port of the 3D scene (None when the scene is off)."""
+    """Liveness; ``viser_port`` is viser's loopback port (None when the scene is off).
+
+    That port is one browsers refuse to open (:mod:`app.viser_port`): pages reach the scene at ``/viser``.
+    """
     return Health(
         status="ok",
         version=decart_kin.__version__,
