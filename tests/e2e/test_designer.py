@@ -206,8 +206,7 @@ def test_layout_fits_1280x720_and_1920x1080(browser, server):
 
 
 def test_the_app_page_is_the_one_with_the_input_fix(browser, server):
-    """The explorer page the app serves loads the input script (viser's own port, with the stock client, is
-    one browsers refuse to open: tests/e2e/test_viser_port_browser.py)."""
+    """The explorer page the app serves loads the input script (the only client page a browser can open)."""
     pg = open_explorer(browser, server)
     try:
         assert pg.evaluate("window.__decartCommitInputs === true")
