@@ -91,6 +91,12 @@ def test_a_given_port_that_is_taken_is_refused_not_moved():
             _quiet_start(ExplorerScene(ExplorerState(), port=port))
 
 
+def _free_port() -> str:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return str(s.getsockname()[1])
+
+
 def _serve(*args: str) -> subprocess.CompletedProcess:
     env = dict(os.environ, PYTHONPATH=str(REPO))
     return subprocess.run([sys.executable, "-m", "app", "serve", *args], cwd=REPO, env=env,
@@ -98,7 +104,7 @@ def _serve(*args: str) -> subprocess.CompletedProcess:
 
 
 def test_serve_refuses_a_viser_port_browsers_would_open():
-    r = _serve("--port", "18763", "--viser-port", "8001")
+    r = _serve("--port", _free_port(), "--viser-port", "8001")
     assert r.returncode == 2, r
     assert "--viser-port 8001" in r.stderr and "6665" in r.stderr and "Traceback" not in r.stderr
 
@@ -113,5 +119,5 @@ def test_serve_refuses_a_given_viser_port_that_is_taken():
     with _holding(port) as ours:
         if not ours:
             pytest.skip(f"port {port} is held by another process")
-        r = _serve("--port", "18764", "--viser-port", str(port))
+        r = _serve("--port", _free_port(), "--viser-port", str(port))
     assert r.returncode == 2 and f"--viser-port {port}" in r.stderr and "in use" in r.stderr, r
