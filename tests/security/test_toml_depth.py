@@ -24,7 +24,7 @@ from decart_kin.design_toml import parse_toml
 from decart_kin.errors import InvalidDesign
 from decart_kin.toml_depth import MAX_TOML_NESTING, Nesting, nesting_depth
 
-from .timing import best_time
+from .timing import time_ratio
 
 REPO = Path(__file__).resolve().parents[2]
 BASE = dumps(default_design())
@@ -138,11 +138,11 @@ def test_the_scan_is_linear_in_the_text():
     n = 10_000
     small, large = _hostile(n), _hostile(4 * n)
     assert nesting_depth(large).depth == 4 * n
-    ratio = best_time(lambda: nesting_depth(large), 3) / best_time(lambda: nesting_depth(small), 3)
+    ratio = time_ratio(lambda: nesting_depth(large), lambda: nesting_depth(small), 3)
     assert ratio < 8, f"4x the text took {ratio:.1f}x the time (linear: ~4x; quadratic: 16x)"
     # the whole refusal path too (no parser ever runs on the deep text)
     refuse = lambda t: pytest.raises(InvalidDesign, parse_toml, t)  # noqa: E731
-    ratio = best_time(lambda: refuse(large), 3) / best_time(lambda: refuse(small), 3)
+    ratio = time_ratio(lambda: refuse(large), lambda: refuse(small), 3)
     assert ratio < 8, f"refusing 4x the text took {ratio:.1f}x the time"
 
 

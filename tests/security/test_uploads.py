@@ -19,7 +19,7 @@ from decart_kin.errors import InvalidDesign
 from decart_kin.models import design_urdf_bytes
 from decart_kin.urdf_build import design_from_urdf
 
-from .timing import best_time
+from .timing import time_ratio
 
 HOSTILE_LINE = b"<!-- decart-design\n"
 
@@ -33,8 +33,7 @@ def _refused(data: bytes) -> None:
 def test_design_comment_search_is_linear_on_a_hostile_file():
     small = HOSTILE_LINE * 2_500  # 48 KB (the old regex took ~0.5 s here, ~9 s at 4x)
     large = HOSTILE_LINE * 10_000  # 190 KB, under the 1 MB upload cap
-    _refused(small)  # warm up
-    ratio = best_time(lambda: _refused(large)) / best_time(lambda: _refused(small))
+    ratio = time_ratio(lambda: _refused(large), lambda: _refused(small))
     assert ratio < 8.0, f"4x the input took {ratio:.1f}x the time (linear: ~4, quadratic: ~16)"
 
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import pytest
 
 from decart_kin.design import default_design
@@ -11,18 +9,9 @@ from decart_kin.errors import InvalidDesign
 from decart_kin.mjcf.build import design_from_mjcf, mjcf_bytes
 from decart_kin.urdf_build import design_comment
 
+from .timing import time_ratio
+
 HOSTILE_LINE = b"<!-- decart-design\n"
-
-
-def _best_time(fn, repeat: int = 7, calls: int = 20) -> float:
-    """Best of ``repeat`` timings of ``calls`` calls (a ratio of such figures, never a wall-clock bound)."""
-    best = float("inf")
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(calls):
-            fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
 
 
 def _refused_mjcf(data: bytes) -> None:
@@ -33,8 +22,7 @@ def _refused_mjcf(data: bytes) -> None:
 def test_mjcf_design_comment_search_is_linear_on_a_hostile_file():
     # The MJCF reader had its own copy of the quadratic regex; a doubled input must not take 4x the time.
     n = HOSTILE_LINE * 5_000  # 95 KB (the regex: ~2 s here, ~8 s at 2x)
-    _refused_mjcf(n)
-    ratio = _best_time(lambda: _refused_mjcf(n + n)) / _best_time(lambda: _refused_mjcf(n))
+    ratio = time_ratio(lambda: _refused_mjcf(n + n), lambda: _refused_mjcf(n), repeat=7)
     assert ratio < 3.0, f"2x the input took {ratio:.1f}x the time (linear: ~2, quadratic: ~4)"
 
 
