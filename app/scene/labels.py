@@ -42,7 +42,7 @@ class LabelSpot:
 
 
 #: The leg-pitch motor's label (both legs: the motor sits beside the hip, on its +y side).
-PITCH_MOTOR = LabelSpot("motor_pitch", "leg-pitch motor (swing)", "hip_roll_link", (0.07, 0.09, 0.10),
+PITCH_MOTOR = LabelSpot("motor_pitch", "leg-pitch motor (swing)", "hip_roll_link", (0.07, 0.09, 0.14),
                         part=(0.0, 0.09, 0.02))
 
 
@@ -54,20 +54,20 @@ def decart_labels(design: Design) -> tuple[LabelSpot, ...]:
         LabelSpot("hip", "hip: yaw, roll and pitch axes meet", "hip_roll_link", (-0.08, -0.06, 0.17),
                   part=(0.0, 0.0, 0.0)),
         PITCH_MOTOR,
-        LabelSpot("motor_length", "leg-length motor", "hip_link", (0.09, -0.08, -l1 + 0.02),
+        LabelSpot("motor_length", "leg-length motor", "hip_link", (0.09, -0.08, -l1 - 0.01),
                   part=(0.0, -0.08, -l1)),
         LabelSpot("joint_length", "leg-length joint", "hip_link", (0.10, 0.0, -l1 - 0.07),
                   part=(0.0, 0.0, -l1)),
         LabelSpot("knee", "geared knee (two meshing gears)", "knee_link", (0.05, 0.06, -0.5 * l3)),
         LabelSpot("four_bar", "4-bar: parallel link", "parallel_bar", (-0.02, -0.05, 0.45 * l2)),
         LabelSpot("ankle", "ankle: roll then pitch", "ankle_link", (0.04, 0.0, 0.0)),
-        LabelSpot("leg_axis", "leg axis (hip-pitch axis to ankle)", "hip_link", (-0.04, 0.0, -0.8 * lo)),
-        LabelSpot("ankle_path", "ankle path (length motor only)", "hip_link", (-0.04, 0.0, -0.5 * (lo + hi))),
+        LabelSpot("leg_axis", "leg axis (hip-pitch axis to ankle)", "hip_link", (-0.04, 0.0, -1.9 * lo)),
+        LabelSpot("ankle_path", "ankle path (length motor only)", "hip_link", (-0.04, 0.0, -0.5 * (lo + hi) - 0.03)),
     ]
     if design.rods is not None:
         g = design.rods
         z = -l1 + g.motor_height + 0.03
-        for ch, sign, dz in (("a", 1.0, 0.03), ("b", -1.0, -0.05)):
+        for ch, sign, dz in (("a", 1.0, 0.09), ("b", -1.0, -0.05)):  # A (far side in the side view) higher
             spots.append(LabelSpot(f"motor_ankle_{ch}", f"ankle motor {ch.upper()}", "hip_link",
                                    (g.motor_x - 0.11, sign * 0.085, z + dz), part=(g.motor_x, sign * 0.085, z)))
     return tuple(spots)

@@ -281,3 +281,35 @@ def test_labels_stand_apart_at_the_default_pose_with_leaders_to_their_parts(tab)
     assert {"hip", "motor_pitch", "motor_ankle_a", "motor_ankle_b", "motor_length"} <= set(legs["decart"][1].leaders)
     teach.show_labels.value = False
     assert not any(h.visible for h in teach.scene.labels.leaders.values())
+
+
+def test_label_texts_do_not_overlap_in_the_camera_presets(tab):
+    """No two DecARt label texts overlap in the side, front and three-quarter views at the default pose.
+
+    Each label is a text box (anchored centre-left, ~5 px a character) seen through the preset's camera (pinhole,
+    z up).
+    """
+    from app.scene.camera import preset_view
+
+    s, teach = tab.session, tab.panels.teach
+    char_w, height = 0.0096, 0.019  # [tan of the view angle]: ~5 px and ~10 px at the default 75 deg field of view
+    pts = _anchors(s.leg, teach.scene.labels)
+    texts = teach.scene.labels.texts
+    for preset in ("side", "front", "three_quarter"):
+        view, _ = preset_view(preset, s.design.ankle_reach_m[1] + s.design.l4, serial_shown=False)
+        c = np.asarray(view.position, float)
+        f = np.asarray(view.look_at, float) - c
+        f /= np.linalg.norm(f)
+        r = np.cross(f, [0.0, 0.0, 1.0])
+        r /= np.linalg.norm(r)
+        u = np.cross(r, f)
+        boxes = {}
+        for key, x in pts.items():
+            d = x - c
+            sx, sy = d @ r / (d @ f), d @ u / (d @ f)
+            boxes[key] = (sx, sx + char_w * len(texts[key]), sy - height / 2, sy + height / 2)
+        keys = sorted(boxes)
+        for i, a in enumerate(keys):
+            for b in keys[i + 1:]:
+                A, B = boxes[a], boxes[b]
+                assert not (A[0] < B[1] and B[0] < A[1] and A[2] < B[3] and B[2] < A[3]), f"{preset}: {a} over {b}"
