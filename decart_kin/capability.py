@@ -129,7 +129,7 @@ class FootNumbers:
 
 
 @dataclass(frozen=True)
-class Capability:
+class Capability(FootNumbers):
     """Velocity and force capability of the foot point at one pose.
 
     Attributes:
@@ -153,23 +153,10 @@ class Capability:
             the knee (DecARt-S) and the leg axis: 0 means that motor only lengthens the leg.
     """
 
-    leg: Leg
-    point: Point
     joints: tuple[str, ...]
-    q: np.ndarray
-    point_m: np.ndarray
-    jacobian: np.ndarray
     speed_limits_radps: np.ndarray
     torque_limits_nm: np.ndarray
-    velocity: VelocityEllipsoid
     force: ForcePolytope
-    leg_axis: np.ndarray
-    tangent: np.ndarray
-    axial_torque_per_n: np.ndarray
-    tangential_torque_per_n: np.ndarray
-    max_axial_force_n: float
-    axial_limited_by: str
-    length_motor_axis_angle_rad: float
 
 
 # ---------------------------------------------------------------------------

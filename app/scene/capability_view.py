@@ -22,7 +22,6 @@ import viser
 import viser.transforms as vtf
 
 from decart_kin.capability import (
-    Capability,
     FootNumbers,
     foot_numbers,
     force_polytope,
@@ -203,7 +202,7 @@ def explain(view: View) -> str:
     return EXPLAIN[view].format(vs=1000 * VELOCITY_SCALE, fs=100_000 * FORCE_SCALE)
 
 
-def summary(caps: Mapping[LegKind, Capability | FootNumbers]) -> str:
+def summary(caps: Mapping[LegKind, FootNumbers]) -> str:
     """A small table comparing the legs' capability numbers at the current pose."""
     if not caps:
         return ""
@@ -211,7 +210,7 @@ def summary(caps: Mapping[LegKind, Capability | FootNumbers]) -> str:
     lines = ["| at the ankle | " + " | ".join(names[k] for k in caps) + " |",
              "|---|" + "---|" * len(caps)]
 
-    def row(label: str, fn: Callable[[Capability | FootNumbers], str]) -> None:
+    def row(label: str, fn: Callable[[FootNumbers], str]) -> None:
         lines.append(f"| {label} | " + " | ".join(fn(c) for c in caps.values()) + " |")
 
     row("fastest foot speed [m/s]", lambda c: f"{c.velocity.semi_axes_mps[0]:.1f}")
