@@ -52,3 +52,20 @@ def pin_fk(pin_model):
         return np.array(M.translation), np.array(M.rotation)
 
     return fk
+
+
+@pytest.fixture()
+def manager():
+    """``manager(**limits)``: a job manager with those :class:`app.jobs.JobLimits`, shut down after the test."""
+    from app.jobs import JobLimits, JobManager
+
+    made: list[JobManager] = []
+
+    def make(**limits) -> JobManager:
+        jm = JobManager(limits=JobLimits(**limits))
+        made.append(jm)
+        return jm
+
+    yield make
+    for jm in made:
+        jm.shutdown()

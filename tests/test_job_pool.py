@@ -13,24 +13,10 @@ from pathlib import Path
 import psutil
 import pytest
 
-from app.jobs import FINISHED, JobLimits, JobManager, JobRefused, fast_job
+from app.jobs import FINISHED, JobManager, JobRefused, fast_job
 from decart_kin.design import default_design
 from decart_kin.fast import fast_for_design
 from tests.security.jobfns import Allocate, Die, Sleep, SleepOnce
-
-
-@pytest.fixture()
-def manager():
-    made: list[JobManager] = []
-
-    def make(**limits) -> JobManager:
-        jm = JobManager(limits=JobLimits(**limits))
-        made.append(jm)
-        return jm
-
-    yield make
-    for jm in made:
-        jm.shutdown()
 
 
 def _until(pred, what: str, timeout_s: float = 60.0):

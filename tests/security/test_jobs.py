@@ -20,20 +20,6 @@ COSTLY = {"dt_s": 1e-5, "resolution_s": 1e-5, "t_min_s": 99.9, "t_max_s": 100.0,
           "early_stop": False}
 
 
-@pytest.fixture()
-def manager():
-    made: list[JobManager] = []
-
-    def make(**limits) -> JobManager:
-        jm = JobManager(limits=JobLimits(**limits))
-        made.append(jm)
-        return jm
-
-    yield make
-    for jm in made:
-        jm.shutdown()
-
-
 def _gone(pid: int, timeout_s: float = 10.0) -> bool:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
