@@ -31,7 +31,7 @@ from .constrained import LoopTaskSpaceQP, LoopTrialRunner, constrained_step
 from .controller import QPProblem, QPSolution
 from .geometry import SwingGeometry, geometry_for
 from .leg_spec import LegSpec
-from .loops import loop_residual, loop_terms, passive_v
+from .loops import gauss_newton_closure, loop_residual, passive_v
 from .params import FastParams
 from .simulate import PostureTarget
 
@@ -92,19 +92,9 @@ class MotorSideQP:
         :func:`~decart_kin.fast.loops.close_loops`'s Gauss-Newton; the Jacobian comes from the last residual
         check, not from another kinematics pass.
         """
-        import pinocchio as pin
-
-        tm, idx = self.twin.model, self._pas
-        for _ in range(iters + 1):
-            e, J, _ = loop_terms(self.twin, self._twin_data, q)
-            if not e.size or float(np.abs(e).max()) < tol_m:
-                return q, J
-            dv = np.zeros(tm.nv)
-            dv[idx] = np.linalg.lstsq(J[:, idx], -e, rcond=None)[0]
-            step = float(np.linalg.norm(dv))
-            if step > 0.5:  # keep Gauss-Newton in its basin
-                dv *= 0.5 / step
-            q = pin.integrate(tm, q, dv)
+        closed = gauss_newton_closure(self.twin, self._twin_data, q, self._pas, tol_m, iters)
+        if closed is not None:
+            return closed
         raise InvalidInput(f"the loops of {self.twin.name}'s motor-side model cannot close at the current motor "
                            f"angles")
 

@@ -91,24 +91,40 @@ def close_loops(leg: LegSpec, data, q: np.ndarray, free_v: Sequence[int] | np.nd
 
 
 def _close(leg: LegSpec, data, q: np.ndarray, idx: np.ndarray, tol_m: float, iters: int) -> np.ndarray | None:
+    if idx.size == 0:
+        return None
+    closed = gauss_newton_closure(leg, data, q, idx, tol_m, iters)
+    return None if closed is None else closed[0]
+
+
+def gauss_newton_closure(leg: LegSpec, data, q: np.ndarray, idx: np.ndarray, tol_m: float = 1e-10,
+                         iters: int = 20) -> tuple[np.ndarray, np.ndarray] | None:
+    """Close ``leg``'s loops by moving the velocity coordinates ``idx`` only, from configuration ``q``.
+
+    Gauss-Newton on the loop residual (least squares on the columns ``idx`` of the loop Jacobian, steps
+    capped at 0.5 to stay in the basin), at most ``iters`` steps.
+
+    Returns:
+        ``(q, J)``: the closed configuration and the loop Jacobian there (from the last residual check, no
+        extra kinematics pass), or ``None`` when the residual is still above ``tol_m`` [m] after ``iters`` steps.
+    """
     import pinocchio as pin
 
     m = leg.model
-    if idx.size == 0:
-        return None
     q = np.array(q, dtype=float)
-    for _ in range(iters):
+    for k in range(iters + 1):
         e, J, _ = loop_terms(leg, data, q)
-        if float(np.abs(e).max()) < tol_m:
-            return q
+        if not e.size or float(np.abs(e).max()) < tol_m:
+            return q, J
+        if k == iters or idx.size == 0:
+            break
         dv = np.zeros(m.nv)
         dv[idx] = np.linalg.lstsq(J[:, idx], -e, rcond=None)[0]
         step = float(np.linalg.norm(dv))
         if step > 0.5:  # keep Gauss-Newton in its basin
             dv *= 0.5 / step
         q = pin.integrate(m, q, dv)
-    e, _, _ = loop_terms(leg, data, q)
-    return q if float(np.abs(e).max()) < tol_m else None
+    return None
 
 
 def require_closed(leg: LegSpec, data, q: np.ndarray, where: str, tol_m: float = 1e-6) -> None:

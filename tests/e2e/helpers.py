@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 import urllib.request
@@ -10,6 +11,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 CHROMIUM = "/usr/bin/chromium"
@@ -103,3 +105,22 @@ def visible_text(pg: Any, text: str) -> Any:
 def canvas(pg: Any) -> bytes:
     """A screenshot of the 3D canvas."""
     return pg.locator("canvas").first.screenshot()
+
+
+FOV_RAD = math.radians(75.0)  #: viser's default vertical field of view (the explorer keeps it)
+
+
+def screen_point(world: Any, position: Any, look_at: Any, box: dict) -> tuple[float, float]:
+    """Pixel of a world point [m] for a pinhole camera at ``position`` looking at ``look_at`` (z up).
+
+    ``box`` is the canvas's bounding box (x, y, width, height) [px]; the field of view is :data:`FOV_RAD`.
+    """
+    p, la = np.asarray(position, float), np.asarray(look_at, float)
+    f = (la - p) / np.linalg.norm(la - p)
+    r = np.cross(f, [0.0, 0.0, 1.0])
+    r /= np.linalg.norm(r)
+    u = np.cross(r, f)
+    v = np.asarray(world, float) - p
+    t = math.tan(FOV_RAD / 2)
+    ndc = ((v @ r) / ((v @ f) * t * box["width"] / box["height"]), (v @ u) / ((v @ f) * t))
+    return box["x"] + (ndc[0] + 1) / 2 * box["width"], box["y"] + (1 - ndc[1]) / 2 * box["height"]

@@ -11,7 +11,6 @@ the Pose panel's read-out shows the new sole position.
 
 from __future__ import annotations
 
-import math
 import re
 import time
 
@@ -20,11 +19,10 @@ import numpy as np
 from app.scene.camera import CameraView, preset_view
 from decart_kin import default_design, forward_kinematics
 
-from .helpers import MARKS, SHOTS, session_of, visible_text, wait
+from .helpers import MARKS, SHOTS, screen_point, session_of, visible_text, wait
 
 pytestmark = MARKS
 
-FOV_RAD = math.radians(75.0)  #: viser's default vertical field of view (the explorer keeps it)
 GIZMO_SCALE = 0.18  #: [m] app/scene/session.py's add_transform_controls(scale=...)
 
 
@@ -38,16 +36,7 @@ def tab_camera(box: dict) -> CameraView:
 def project(p: np.ndarray, box: dict) -> tuple[float, float]:
     """Screen pixel of world point ``p`` [m] for the tab's camera, in a canvas at ``box`` (x, y, width, height)."""
     view = tab_camera(box)
-    eye, look = np.array(view.position), np.array(view.look_at)
-    f = (look - eye) / np.linalg.norm(look - eye)
-    r = np.cross(f, [0.0, 0.0, 1.0])
-    r /= np.linalg.norm(r)
-    u = np.cross(r, f)
-    d = np.asarray(p, float) - eye
-    t = math.tan(FOV_RAD / 2)
-    xn = (d @ r) / ((d @ f) * t * box["width"] / box["height"])
-    yn = (d @ u) / ((d @ f) * t)
-    return box["x"] + (xn + 1) / 2 * box["width"], box["y"] + (1 - yn) / 2 * box["height"]
+    return screen_point(p, view.position, view.look_at, box)
 
 
 def _sole(page) -> tuple[float, float, float]:

@@ -2,31 +2,15 @@
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
 import pytest
 from study_files import KEYS, grid_rows, parquet_bytes  # tests/study_files.py: the results-file builder
 
-from .helpers import MARKS, SHOTS, close_notices, session_of, visible_text, wait_session
+from .helpers import MARKS, SHOTS, close_notices, screen_point, session_of, visible_text, wait_session
 
 pytestmark = MARKS
-FOV_RAD = math.radians(75.0)  #: viser's default vertical field of view
-
-
-def _screen(world: np.ndarray, position, look_at, box: dict) -> tuple[float, float]:
-    """Pixel of a world point [m] for a pinhole camera at ``position`` looking at ``look_at`` (z up)."""
-    p, la = np.asarray(position, float), np.asarray(look_at, float)
-    f = (la - p) / np.linalg.norm(la - p)
-    r = np.cross(f, [0.0, 0.0, 1.0])
-    r /= np.linalg.norm(r)
-    u = np.cross(r, f)
-    v = np.asarray(world, float) - p
-    t = math.tan(FOV_RAD / 2)
-    aspect = box["width"] / box["height"]
-    ndc = ((v @ r) / ((v @ f) * t * aspect), (v @ u) / ((v @ f) * t))
-    return box["x"] + (ndc[0] + 1) / 2 * box["width"], box["y"] + (1 - ndc[1]) / 2 * box["height"]
 
 
 @pytest.mark.slow
@@ -58,7 +42,7 @@ def test_click_on_the_map_loads_that_design(page, server, tmp_path):
     view = frame_box(SIDE, np.minimum(lo0, lo1), np.maximum(hi0, hi1), aspect=box["width"] / box["height"])
     # ... so the person's click lands on the cell of point 7 (velocity 30 rad/s, effort 150 N·m).
     target = 7
-    x, y = _screen(where.pixel_world(*pic.centre_of(target), pic.size_px), view.position, view.look_at, box)
+    x, y = screen_point(where.pixel_world(*pic.centre_of(target), pic.size_px), view.position, view.look_at, box)
     before = session_of(server, page)["design_changes"]
     page.mouse.click(x, y)
     visible_text(page, f"Loaded point #{target}").wait_for(timeout=30_000)
