@@ -9,6 +9,8 @@ import concurrent.futures as cf
 import multiprocessing
 import os
 import signal
+import threading
+import time
 from collections.abc import Callable, Iterable
 from typing import Any, Literal, Protocol
 
@@ -35,13 +37,27 @@ class Backend(Protocol):
         """Stop the workers this backend started (a remote cluster is left running)."""
 
 
-def _ignore_sigint() -> None:
+PARENT_POLL_S = 0.5  #: how often a pool worker checks that the process that started it is still alive [s]
+
+
+def _worker_init() -> None:
     # Ctrl-C is handled by the coordinator, which cancels and shuts the pool down cleanly.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # A worker holds both ends of its own call-queue pipe, so it never reads end-of-file when the coordinator
+    # dies without shutting the pool down (kill -9, a server stopped while a study runs): it would sleep on as
+    # an orphan holding its memory. It exits as soon as it is re-parented instead.
+    parent = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_S)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="exit-with-parent", daemon=True).start()
 
 
 class LocalPool:
-    """A ``concurrent.futures`` process pool (spawned workers, Ctrl-C ignored in them)."""
+    """A ``concurrent.futures`` process pool (spawned workers, Ctrl-C ignored in them, gone with their parent)."""
 
     kind: BackendKind = "pool"
 
@@ -51,7 +67,7 @@ class LocalPool:
         _check_workers(n, "--jobs")
         self.workers = n
         self._pool = cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
-                                            initializer=_ignore_sigint)
+                                            initializer=_worker_init)
 
     def submit(self, fn: Callable[..., Any], *args: Any) -> cf.Future:
         """Schedule ``fn(*args)``."""
