@@ -40,7 +40,7 @@ def _world(leg, chain: tuple[str, ...]) -> vtf.SE3:
 def test_every_step_sets_its_view_parts_chart_and_animation(tab):
     s, teach = tab.session, tab.panels.teach
     lesson = teach.lesson
-    assert lesson.step == 0 and "Next" in lesson.next.label or "Start" in lesson.next.label
+    assert lesson.step == 0 and ("Next" in lesson.next.label or "Start" in lesson.next.label)
     for n, step in enumerate(STEPS, start=1):
         lesson.next.value = True  # a click on Next
         assert lesson.step == n and f"Step {n} of {len(STEPS)}" in lesson.header.content
