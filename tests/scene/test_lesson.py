@@ -72,6 +72,7 @@ def test_each_frame_draws_leg_and_overlays_from_one_pose(tab, key):
     clip = tl.clip
     d = s.design
     rods = tab.panels.rods
+    assert clip.q_decart is not None or clip.q_serial is not None, key  # else no sample would be checked
     checked = 0
     for k in range(0, len(clip.t_s), 3):
         assert tl.seek(float(clip.t_s[k])) == k
