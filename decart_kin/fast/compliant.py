@@ -31,7 +31,7 @@ from .constrained import LoopTaskSpaceQP, LoopTrialRunner, constrained_step
 from .controller import QPProblem, QPSolution
 from .geometry import SwingGeometry, geometry_for
 from .leg_spec import LegSpec
-from .loops import gauss_newton_closure, loop_residual, passive_v
+from .loops import gauss_newton_closure, passive_v
 from .params import FastParams
 from .simulate import PostureTarget
 
@@ -138,17 +138,13 @@ class CompliantTrialRunner(LoopTrialRunner):
         twin = leg.rigid_twin
         if twin is None:  # pragma: no cover - checked in __init__
             raise ValueError("no rigid twin")
-        if params.ankle_limits == "rods":
-            raise InvalidInput(f"ankle_limits=rods needs the DecARt leg of a design (its rod linkage); {leg.name} "
-                               f"has loops of its own; choices: ankle_limits=joint")
+        self._refuse_rods(leg, params)
         self.posture = PostureTarget(twin, self.twin_geometry, params)  # in the twin's coordinates
         return MotorSideQP(leg, self.geometry, twin, self.twin_geometry, params, self.posture.base,
                            self.twin_geometry.R_foot_ref)
 
     def advance(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, pb) -> tuple[np.ndarray, np.ndarray]:
         """Constrained forward dynamics of the compliant leg (its own M, h, springs and loop rows)."""
-        from .constrained import DIVERGED_RADPS
-
         P = self.params
         sub = P.sim_substeps
         terms = self.ctrl.plant_terms
@@ -158,11 +154,7 @@ class CompliantTrialRunner(LoopTrialRunner):
                                               (terms[3], terms[4]))
             else:
                 q, v, _, _ = constrained_step(self.ctrl.plant, q, v, tau, P.dt_s / sub)
-        if not (np.all(np.isfinite(q)) and float(np.abs(v).max()) < DIVERGED_RADPS):
-            self.diverged = True
-            return q, v
-        self.loop_residual = max(self.loop_residual, loop_residual(self.leg, self._data, q))
-        return q, v
+        return self._after_step(q, v)
 
     def run(self, duration_s: float, cancel=None):
         """Simulate and judge one swing (see :class:`~decart_kin.fast.simulate.TrialRunner`)."""

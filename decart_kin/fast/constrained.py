@@ -255,11 +255,7 @@ class LoopTrialRunner(TrialRunner):
         self._data = leg.model.createData()
 
     def _controller(self, leg: LegSpec, params: FastParams, q_posture: np.ndarray, R_foot_ref):
-        if params.ankle_limits == "rods":
-            from ..errors import InvalidInput
-
-            raise InvalidInput(f"ankle_limits=rods needs the DecARt leg of a design (its rod linkage); {leg.name} "
-                               f"has loops of its own; choices: ankle_limits=joint")
+        self._refuse_rods(leg, params)
         return LoopTaskSpaceQP(leg, params, q_posture, R_foot_ref, q_rank=self.geometry.q_start)
 
     def advance(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, pb) -> tuple[np.ndarray, np.ndarray]:
@@ -271,6 +267,19 @@ class LoopTrialRunner(TrialRunner):
             first = i == 0 and sub == 1
             q, v, _, _ = constrained_step(self.ctrl, q, v, tau, h_dt, pb.M if first else None,
                                           pb.h if first else None, (pb.J_c, pb.rhs_c) if first else None)
+        return self._after_step(q, v)
+
+    @staticmethod
+    def _refuse_rods(leg: LegSpec, params: FastParams) -> None:
+        """InvalidInput for ``ankle_limits=rods``: a leg with loops of its own has no DecARt rod linkage."""
+        if params.ankle_limits == "rods":
+            from ..errors import InvalidInput
+
+            raise InvalidInput(f"ankle_limits=rods needs the DecARt leg of a design (its rod linkage); {leg.name} "
+                               f"has loops of its own; choices: ankle_limits=joint")
+
+    def _after_step(self, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q, v) after a control step: marks the trial diverged, else tracks the largest loop residual."""
         if not (np.all(np.isfinite(q)) and float(np.abs(v).max()) < DIVERGED_RADPS):
             self.diverged = True
             return q, v
