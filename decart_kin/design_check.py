@@ -28,8 +28,6 @@ from .design_rules import (  # noqa: F401  (the rules' names stay importable fro
 )
 from .errors import DecartError, InvalidDesign
 
-_COMMENT_OPEN = b"<!-- decart-design\n"
-
 
 def check_design(design: Design, source: str = "design") -> None:
     """Refuse a design that could not be stored and served: raises InvalidDesign listing every problem.
@@ -41,6 +39,7 @@ def check_design(design: Design, source: str = "design") -> None:
     if problems:
         raise InvalidDesign(problems, source)
     from .models import design_urdf_bytes
+    from .urdf_build import design_comment
 
     try:
         text = dumps(design)
@@ -55,8 +54,8 @@ def check_design(design: Design, source: str = "design") -> None:
         urdf = design_urdf_bytes(design)
     except DecartError as exc:
         raise InvalidDesign([f"<urdf>: the URDF of this design does not build: {exc}"], source) from None
-    comment = _design_comment(urdf)
-    if comment is None or _parsed(comment, "the URDF's design comment", source) != data:
+    comment = design_comment(urdf)
+    if comment is None or _parsed(comment.decode("utf-8"), "the URDF's design comment", source) != data:
         raise InvalidDesign(["<urdf>: the URDF's design comment does not read back as this design"], source)
 
 
@@ -65,16 +64,6 @@ def _parsed(text: str, what: str, source: str) -> dict[str, Any]:
         return tomllib.loads(text)
     except (tomllib.TOMLDecodeError, RecursionError) as exc:
         raise InvalidDesign([f"<file>: {what} is not valid TOML: {exc}"], source) from None
-
-
-def _design_comment(urdf: bytes) -> str | None:
-    """The TOML text of the design comment of a URDF this library wrote (a linear search, no regex)."""
-    start = urdf.find(_COMMENT_OPEN)
-    if start < 0:
-        return None
-    start += len(_COMMENT_OPEN)
-    end = urdf.find(b"-->", start)
-    return None if end < 0 else urdf[start:end].decode("utf-8")
 
 
 def loads_checked(text: str, source: str = "design") -> Design:
