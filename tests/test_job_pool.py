@@ -16,17 +16,12 @@ import pytest
 from app.jobs import FINISHED, JobManager, JobRefused, fast_job
 from decart_kin.design import default_design
 from decart_kin.fast import fast_for_design
+from tests.e2e.helpers import wait
 from tests.security.jobfns import Allocate, Die, Sleep, SleepOnce
 
 
-def _until(pred, what: str, timeout_s: float = 60.0):
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        value = pred()
-        if value:
-            return value
-        time.sleep(0.01)
-    raise AssertionError(f"timed out waiting for {what}")
+def _until(pred, what: str):
+    return wait(pred, what, timeout_s=60.0, poll_s=0.01)
 
 
 def _gone(pid: int) -> bool:

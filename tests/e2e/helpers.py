@@ -45,14 +45,14 @@ def session_of(server: dict, page: Any) -> dict:
     return next(s for s in get_json(server["base"] + "/api/scene")["sessions"] if s["client_id"] == page.session_id)
 
 
-def wait(fn: Callable[[], Any], what: str, timeout_s: float = 20.0) -> Any:
-    """Poll ``fn`` until it returns something true; fail naming ``what`` after ``timeout_s``."""
-    deadline = time.time() + timeout_s
-    while time.time() < deadline:
+def wait(fn: Callable[[], Any], what: str, timeout_s: float = 20.0, poll_s: float = 0.1) -> Any:
+    """Poll ``fn`` every ``poll_s`` until it returns something true; fail naming ``what`` after ``timeout_s``."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
         value = fn()
         if value:
             return value
-        time.sleep(0.1)
+        time.sleep(poll_s)
     raise AssertionError(f"timed out waiting for {what}")
 
 
