@@ -220,19 +220,13 @@ def _solve(g: SerialGeometry, p: np.ndarray, rpy: np.ndarray):
     cd = np.clip(cd, -1.0, 1.0)
     sd = np.sqrt(1.0 - cd * cd)
     cf, sf = np.where(small, 1.0, A / np.where(small, 1.0, r)), np.where(small, 0.0, B / np.where(small, 1.0, r))
-    best: tuple[np.ndarray, np.ndarray] | None = None
+    frames, scores = [], []
     for sign in (1.0, -1.0):  # gamma = atan2(B, A) -+ acos(cd)
         cg, sg = cf * cd + sign * sf * sd, sf * cd - sign * cf * sd
-        F = rodrigues(a_hat, cg, sg) @ F0
-        score = np.sum(F[..., :, 1] * ty, -1)  # cos(ankle_roll) up to the shin turn: keep |ankle_roll| < 90 deg
-        if best is None:
-            best = (F, score)
-        else:
-            pick = (score > best[1])[..., None, None]
-            best = (np.where(pick, F, best[0]), np.maximum(score, best[1]))
-    if best is None:  # the loop above runs twice; a real error rather than an assert (kept under -O)
-        raise RuntimeError("serial ankle frame: no candidate was evaluated")
-    F = best[0]
+        frames.append(rodrigues(a_hat, cg, sg) @ F0)
+        scores.append(np.sum(frames[-1][..., :, 1] * ty, -1))  # cos(ankle_roll) up to the shin turn
+    # keep |ankle_roll| < 90 deg: the second candidate only where it scores strictly higher
+    F = np.where((scores[1] > scores[0])[..., None, None], frames[1], frames[0])
     Y = F[..., :, 1]
     j1 = np.arcsin(np.clip(Y[..., 2], -1.0, 1.0))
     j0 = np.arctan2(-Y[..., 0], Y[..., 1])
