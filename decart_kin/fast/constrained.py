@@ -179,24 +179,14 @@ class LoopTaskSpaceQP(TaskSpaceQP):
                     return self._solution(pb, xs, Jr, False, True, 0)
         if (pb.lb <= pb.ub).all():
             qp = self._cqp
-            if self._cinit[0]:
-                qp.update(H, g, A, b, C, -tmax - hl, tmax - hl, lb, ub, update_preconditioner=False)
-            else:
-                qp.init(H, g, A, b, C, -tmax - hl, tmax - hl, lb, ub)
-                self._cinit[0] = True
-            qp.solve()
-            ok = qp.results.info.status == self._solved
+            ok = self._warm_solve(qp, self._cinit[0], H, g, A, b, C, -tmax - hl, tmax - hl, lb, ub)
+            self._cinit[0] = True
             x, iters = qp.results.x.copy(), int(qp.results.info.iter)
         if not ok:
             relaxed = True
             qp = self._cqp_t
-            if self._cinit[1]:
-                qp.update(H, g, A, b, C, -tmax - hl, tmax - hl, update_preconditioner=False)
-            else:
-                qp.init(H, g, A, b, C, -tmax - hl, tmax - hl)
-                self._cinit[1] = True
-            qp.solve()
-            ok = qp.results.info.status == self._solved
+            ok = self._warm_solve(qp, self._cinit[1], H, g, A, b, C, -tmax - hl, tmax - hl)
+            self._cinit[1] = True
             x, iters = qp.results.x.copy(), int(qp.results.info.iter)
         return self._solution(pb, x, Jr, relaxed, ok, iters)
 

@@ -169,6 +169,15 @@ class TaskSpaceQP:
         qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
         return qp
 
+    def _warm_solve(self, qp, warm: bool, *args) -> bool:
+        """``qp.init(*args)`` on the first call (``warm`` False), else ``qp.update`` (warm start); solve; solved?"""
+        if warm:
+            qp.update(*args, update_preconditioner=False)
+        else:
+            qp.init(*args)
+        qp.solve()
+        return qp.results.info.status == self._solved
+
     def kinematics(self, q: np.ndarray, v: np.ndarray):
         """(p_foot (3,), v_foot (3,), J (3, nv), drift (3,)) at (q, v); drift = classical foot acceleration at a = 0.
 
@@ -245,23 +254,13 @@ class TaskSpaceQP:
                         and (x <= pb.ub + self.eps).all()):
                     return QPSolution(x, tau, False, True, 0)
         if (pb.lb <= pb.ub).all():
-            if self._init:
-                qp.update(pb.H, pb.g, None, None, pb.C, pb.l, pb.u, pb.lb, pb.ub, update_preconditioner=False)
-            else:
-                qp.init(pb.H, pb.g, None, None, pb.C, pb.l, pb.u, pb.lb, pb.ub)
-                self._init = True
-            qp.solve()
-            ok = qp.results.info.status == self._solved
+            ok = self._warm_solve(qp, self._init, pb.H, pb.g, None, None, pb.C, pb.l, pb.u, pb.lb, pb.ub)
+            self._init = True
         if not ok:
             relaxed = True
             qp = self._qp_t
-            if self._init_t:
-                qp.update(pb.H, pb.g, None, None, pb.C, pb.l, pb.u, update_preconditioner=False)
-            else:
-                qp.init(pb.H, pb.g, None, None, pb.C, pb.l, pb.u)
-                self._init_t = True
-            qp.solve()
-            ok = qp.results.info.status == self._solved
+            ok = self._warm_solve(qp, self._init_t, pb.H, pb.g, None, None, pb.C, pb.l, pb.u)
+            self._init_t = True
         a = qp.results.x.copy()
         tau = pb.M @ a + pb.h
         return QPSolution(a, tau, relaxed, ok, int(qp.results.info.iter))

@@ -127,25 +127,14 @@ class RodTaskSpaceQP(TaskSpaceQP):
                     return QPSolution(x, pb.M @ x + pb.h, False, True, 0)
         qp = self._rqp
         if (pb.lb <= pb.ub).all():
-            if self._rinit[0]:
-                qp.update(pb.H, pb.g, None, None, pb.C, pb.l, pb.u, pb.lb, pb.ub, update_preconditioner=False)
-            else:
-                qp.init(pb.H, pb.g, None, None, pb.C, pb.l, pb.u, pb.lb, pb.ub)
-                self._rinit[0] = True
-            qp.solve()
-            ok = qp.results.info.status == self._solved
+            ok = self._warm_solve(qp, self._rinit[0], pb.H, pb.g, None, None, pb.C, pb.l, pb.u, pb.lb, pb.ub)
+            self._rinit[0] = True
         if not ok:
             relaxed = True
             qp = self._rqp_t
             n = self.nv
-            args = (pb.H, pb.g, None, None, pb.C[:n], pb.l[:n], pb.u[:n])
-            if self._rinit[1]:
-                qp.update(*args, update_preconditioner=False)
-            else:
-                qp.init(*args)
-                self._rinit[1] = True
-            qp.solve()
-            ok = qp.results.info.status == self._solved
+            ok = self._warm_solve(qp, self._rinit[1], pb.H, pb.g, None, None, pb.C[:n], pb.l[:n], pb.u[:n])
+            self._rinit[1] = True
         a = qp.results.x.copy()
         return QPSolution(a, pb.M @ a + pb.h, relaxed, ok, int(qp.results.info.iter))
 
