@@ -41,6 +41,20 @@ def _axis_distance(leg, point: str) -> float:
     return float(np.linalg.norm(x - (x @ a) * a))
 
 
+def _position_step(leg, names, target: dict[str, float], effort: dict[str, float]) -> None:
+    """Position-control the joints ``names`` (to ``target``, 0 where it has none) for one simulation step."""
+    for name in names:
+        p.setJointMotorControl2(
+            leg.body,
+            leg.joints[name],
+            p.POSITION_CONTROL,
+            targetPosition=target.get(name, 0.0),
+            force=effort[name],
+            physicsClientId=leg.client,
+        )
+    p.stepSimulation(physicsClientId=leg.client)
+
+
 def _drive_leg_length(leg, effort: dict[str, float], seconds: float = 2.0, lo: float = -1.4):
     """Position-control the actuated joints: leg_length on a cosine ramp, the foot kept parallel to the hip link."""
     p.setGravity(0, 0, -9.81, physicsClientId=leg.client)
@@ -52,16 +66,9 @@ def _drive_leg_length(leg, effort: dict[str, float], seconds: float = 2.0, lo: f
         target = {"leg_length": lo * 0.5 * (1 - math.cos(math.pi * s))}
         q = leg.positions()
         target["ankle_pitch"] = q["leg_length"]  # the shin turns by -leg_length: this keeps the foot's attitude
-        for name in ("hip_yaw", "hip_roll", "leg_pitch", "ankle_roll", "leg_length", "ankle_pitch"):
-            p.setJointMotorControl2(
-                leg.body,
-                leg.joints[name],
-                p.POSITION_CONTROL,
-                targetPosition=target.get(name, 0.0),
-                force=effort[name],
-                physicsClientId=leg.client,
-            )
-        p.stepSimulation(physicsClientId=leg.client)
+        _position_step(
+            leg, ("hip_yaw", "hip_roll", "leg_pitch", "ankle_roll", "leg_length", "ankle_pitch"), target, effort
+        )
         worst_ankle = max(worst_ankle, _axis_distance(leg, "ankle"))
         worst_sole = max(worst_sole, _axis_distance(leg, "sole"))
     return worst_ankle, worst_sole, leg.positions()
@@ -132,16 +139,7 @@ def test_decart_s_knee_drive_matches_pinocchio(client):
     eff["knee"] = eff.pop("leg_length")
     for k in range(1500):
         target = {"knee": 1.2 * k / 1500}
-        for name in ("hip_yaw", "hip_roll", "leg_pitch", "knee", "ankle_roll", "ankle_pitch"):
-            p.setJointMotorControl2(
-                leg.body,
-                leg.joints[name],
-                p.POSITION_CONTROL,
-                targetPosition=target.get(name, 0.0),
-                force=eff[name],
-                physicsClientId=client,
-            )
-        p.stepSimulation(physicsClientId=client)
+        _position_step(leg, ("hip_yaw", "hip_roll", "leg_pitch", "knee", "ankle_roll", "ankle_pitch"), target, eff)
     q = leg.positions()
     assert q["knee"] > 1.0
     model = serial_pinocchio_model(d)
