@@ -37,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 
 from .controller import BIG, QPProblem, QPSolution, TaskSpaceQP
-from .equilibrium import spring_index, spring_torque
+from .equilibrium import spring_index
 from .geometry import SwingGeometry
 from .leg import LegSpec
 from .loops import loop_residual, loop_terms
@@ -79,10 +79,6 @@ class LoopTaskSpaceQP(TaskSpaceQP):
         self._cqp, self._cqp_t = (self._new_qp(proxqp, self.n_x, box, n_eq=self.n_eq, n_in=self.n_in, max_iter=500)
                                   for box in (True, False))
         self._cinit = [False, False]
-
-    def spring_torque(self, q: np.ndarray, v: np.ndarray | None = None) -> np.ndarray:
-        """τ_spring = -K (q - q_rest) - C q̇ (nv,) [N·m] of the free spring joints (zero with ``springs=rigid``)."""
-        return spring_torque(self.leg, q, v)
 
     def dynamics(self, q: np.ndarray, v: np.ndarray, dt: float, M: np.ndarray | None = None,
                  h: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
