@@ -11,10 +11,8 @@ websocket handshake passes :class:`app.security.AccessGuard` like every HTTP req
 from __future__ import annotations
 
 import contextlib
-from pathlib import Path
 
 import anyio
-import viser
 import websockets
 import websockets.asyncio.client
 from fastapi import APIRouter, Request, WebSocket, WebSocketDisconnect
@@ -24,8 +22,6 @@ from starlette.websockets import WebSocketState
 from .api.errors import BadInput
 from .client_page import client_html
 
-#: viser's bundled browser client (one self-contained page).
-CLIENT_INDEX = Path(viser.__file__).resolve().parent / "client" / "build" / "index.html"
 MAX_MESSAGE_BYTES = 50 * 1024 * 1024  #: viser's own websocket message limit
 
 router = APIRouter()
