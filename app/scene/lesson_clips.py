@@ -19,6 +19,7 @@ from decart_kin.kinematics import forward_kinematics
 from decart_kin.poses import named_poses
 
 from .lesson_steps import Clip
+from .target import default_target
 
 SWING_S = 1.5  #: the twin swing's duration [s] (slow enough to follow; FAST's is ~0.2 s)
 SAMPLES = 91
@@ -66,10 +67,8 @@ class ClipData:
 
 
 def _stand(design: Design) -> np.ndarray:
-    """The explorer's standing pose (sole flat below the hip at 80 % of the longest reach)."""
-    from decart_kin.kinematics import ik_single
-
-    return np.array(ik_single(design, 0.0, 0.0, -(0.8 * design.ankle_reach_m[1] + design.l4)))
+    """The explorer's standing pose (:func:`~app.scene.target.default_target`)."""
+    return np.array(default_target(design).solve(design))
 
 
 def _twin(design: Design, duration_s: float = SWING_S):
