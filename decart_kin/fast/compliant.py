@@ -71,7 +71,7 @@ class MotorSideQP:
 
     def reset(self) -> None:
         """Start a trial: fresh solver warm start, the twin's closure from its start pose."""
-        self.inner._cinit = [False, False]
+        self.inner.reset()
         self._q_twin = self._q_start.copy()
 
     def motor_side(self, q: np.ndarray, v: np.ndarray, q_guess: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -155,8 +155,3 @@ class CompliantTrialRunner(LoopTrialRunner):
             else:
                 q, v, _, _ = constrained_step(self.ctrl.plant, q, v, tau, P.dt_s / sub)
         return self._after_step(q, v)
-
-    def run(self, duration_s: float, cancel=None):
-        """Simulate and judge one swing (see :class:`~decart_kin.fast.simulate.TrialRunner`)."""
-        self.ctrl.reset()
-        return super().run(duration_s, cancel)

@@ -80,6 +80,10 @@ class LoopTaskSpaceQP(TaskSpaceQP):
                                   for box in (True, False))
         self._cinit = [False, False]
 
+    def reset(self) -> None:
+        """Start a trial: a fresh proxsuite start (no warm start from the previous trial's last step)."""
+        self._cinit = [False, False]
+
     def dynamics(self, q: np.ndarray, v: np.ndarray, dt: float, M: np.ndarray | None = None,
                  h: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(M_eff, h_eff) of ``M_eff a + h_eff = τ + J_cᵀ λ`` over a step ``dt`` with implicit springs.
@@ -279,7 +283,7 @@ class LoopTrialRunner(TrialRunner):
         self.diverged = False
         # a fresh proxsuite start per trial: its warm start must not carry one trial's history into the
         # next (the verdict of a duration would depend on which trials ran before; the scan found it)
-        self.ctrl._cinit = [False, False]
+        self.ctrl.reset()
         res = super().run(duration_s, cancel)
         if not self.leg.loops:
             return res
