@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import socket
 import subprocess
 import sys
 import time
@@ -12,13 +11,7 @@ from typing import Any
 
 import pytest
 
-from .helpers import ARGS, CHROMIUM, REPO, close_notices, get_json, new_session, wait
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+from .helpers import ARGS, CHROMIUM, REPO, close_notices, free_port, get_json, new_session, wait
 
 
 @pytest.fixture(scope="session")
@@ -31,7 +24,7 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict]:
     """
     if not os.path.exists(CHROMIUM):
         pytest.skip(f"{CHROMIUM} is missing")
-    port = _free_port()
+    port = free_port()
     log_path = tmp_path_factory.mktemp("server") / "serve.log"
     log = log_path.open("w")
     proc = subprocess.Popen(

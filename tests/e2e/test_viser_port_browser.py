@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import socket
 import threading
 import time
 from collections.abc import Iterator
@@ -27,7 +26,7 @@ import pytest
 from app.viser_port import BROWSER_BLOCKED_PORTS
 
 from .conftest import open_explorer
-from .helpers import ARGS, CHROMIUM, MARKS, SHOTS
+from .helpers import ARGS, CHROMIUM, MARKS, SHOTS, free_port
 
 pytestmark = MARKS
 
@@ -43,12 +42,6 @@ FETCH = """async (url) => { try { await fetch(url, {mode: "no-cors"}); return "f
 ATTACKER_PAGE = b"<!doctype html><title>some other site</title><h1>Some other site</h1><pre id=log></pre>"
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @contextlib.contextmanager
 def _attacker_site() -> Iterator[int]:
     """A plain web page on a free loopback port (any page of any site would do)."""
@@ -62,7 +55,7 @@ def _attacker_site() -> Iterator[int]:
         def log_message(self, *args: Any) -> None:
             pass
 
-    httpd = ThreadingHTTPServer(("127.0.0.1", _free_port()), Page)
+    httpd = ThreadingHTTPServer(("127.0.0.1", free_port()), Page)
     threading.Thread(target=httpd.serve_forever, daemon=True).start()
     try:
         yield httpd.server_address[1]
@@ -76,7 +69,7 @@ def _stock_viser_on_an_ordinary_port() -> Iterator[int]:
     import viser
 
     with contextlib.redirect_stdout(io.StringIO()):
-        v = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+        v = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         yield v.get_port()
     finally:

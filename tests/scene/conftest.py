@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import socket
 import time
 from collections.abc import Callable, Iterator
 
@@ -14,12 +13,7 @@ from app.scene.panels import Panels, build_panels
 from app.scene.server import Tab
 from app.scene.session import Session
 from app.state import ExplorerState
-
-
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
+from tests.e2e.helpers import free_port
 
 
 @pytest.fixture()
@@ -27,7 +21,7 @@ def viser_server() -> Iterator:
     import viser
 
     with contextlib.redirect_stdout(io.StringIO()):
-        server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+        server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         yield server
     finally:

@@ -21,6 +21,7 @@ from app.main import create_app
 from app.scene.server import ExplorerScene
 from app.state import ExplorerState
 from app.viser_port import BROWSER_BLOCKED_PORTS, ViserPortError, candidate_ports, port_problem
+from tests.e2e.helpers import free_port
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -91,12 +92,6 @@ def test_a_given_port_that_is_taken_is_refused_not_moved():
             _quiet_start(ExplorerScene(ExplorerState(), port=port))
 
 
-def _free_port() -> str:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return str(s.getsockname()[1])
-
-
 def _serve(*args: str) -> subprocess.CompletedProcess:
     env = dict(os.environ, PYTHONPATH=str(REPO))
     return subprocess.run([sys.executable, "-m", "app", "serve", *args], cwd=REPO, env=env,
@@ -104,7 +99,7 @@ def _serve(*args: str) -> subprocess.CompletedProcess:
 
 
 def test_serve_refuses_a_viser_port_browsers_would_open():
-    r = _serve("--port", _free_port(), "--viser-port", "8001")
+    r = _serve("--port", str(free_port()), "--viser-port", "8001")
     assert r.returncode == 2, r
     assert "--viser-port 8001" in r.stderr and "6665" in r.stderr and "Traceback" not in r.stderr
 
@@ -119,5 +114,5 @@ def test_serve_refuses_a_given_viser_port_that_is_taken():
     with _holding(port) as ours:
         if not ours:
             pytest.skip(f"port {port} is held by another process")
-        r = _serve("--port", _free_port(), "--viser-port", str(port))
+        r = _serve("--port", str(free_port()), "--viser-port", str(port))
     assert r.returncode == 2 and f"--viser-port {port}" in r.stderr and "in use" in r.stderr, r
