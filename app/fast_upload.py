@@ -26,13 +26,15 @@ from decart_kin.fast import FastParams
 
 #: Largest uploaded model text [characters] (the peer models are 19-60 kB; the body limit is 2 MB).
 MAX_UPLOAD_CHARS = 1_500_000
+#: An uploaded model's file name: a bare name ending in .urdf or .xml.
+FILENAME_PATTERN = r"^[A-Za-z0-9_.-]{1,64}\.(urdf|xml)$"
 
 
 class ModelUpload(BaseModel):
     """A URDF or MJCF file and the leg to measure in it (the arguments of ``decart fast --urdf``)."""
 
     model_config = ConfigDict(extra="forbid")
-    filename: str = Field(pattern=r"^[A-Za-z0-9_.-]{1,64}\.(urdf|xml)$", max_length=70,
+    filename: str = Field(pattern=FILENAME_PATTERN, max_length=70,
                           description="a bare file name ending in .urdf or .xml (MJCF), no folders",
                           examples=["cassie_fixed.xml"])
     content: str = Field(max_length=MAX_UPLOAD_CHARS, description="the file's text (URDF or MJCF XML)")

@@ -27,7 +27,7 @@ from decart_kin.commands.fast import parse_params
 from decart_kin.errors import DecartError, InvalidInput
 from decart_kin.fast import FastResult
 
-from ..fast_upload import MAX_UPLOAD_CHARS, ModelUpload, fast_file_job
+from ..fast_upload import FILENAME_PATTERN, MAX_UPLOAD_CHARS, ModelUpload, fast_file_job
 from ..jobs import FastJobResult, client_key
 from .events import LEGS, SessionClosed
 from .session import Session
@@ -35,7 +35,7 @@ from .session import Session
 #: The form's fields: label shown, ModelUpload key.
 FIELDS = {"file": "file", "foot_frame": "foot frame", "hip_pitch_joint": "hip-pitch joint",
           "leg_joints": "leg joints", "knee_joint": "knee joint", "params": "params"}
-_NAME_OK = re.compile(r"^[A-Za-z0-9_.-]{1,64}\.(urdf|xml)$")
+_NAME_OK = re.compile(FILENAME_PATTERN)
 
 
 class FieldRefused(InvalidInput):
