@@ -193,10 +193,10 @@ def test_loop_free_leg_gives_the_same_fast_through_the_loop_path(design):
     looped = fast_for_leg(leg, P, runner_factory=LoopTrialRunner)
     assert plain.fast_s == looped.fast_s and plain.status == "ok"
     by_T = {t.duration_s: t for t in plain.trials}
+    assert {t.duration_s for t in looped.trials} == set(by_T)  # the same trials, so every one is compared below
     for t in looped.trials:
-        if t.duration_s in by_T:
-            assert t.passed == by_T[t.duration_s].passed
-            assert t.worst_velocity_error_mps == pytest.approx(by_T[t.duration_s].worst_velocity_error_mps, abs=1e-4)
+        assert t.passed == by_T[t.duration_s].passed
+        assert t.worst_velocity_error_mps == pytest.approx(by_T[t.duration_s].worst_velocity_error_mps, abs=1e-4)
 
 
 @needs_cassie
