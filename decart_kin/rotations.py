@@ -10,28 +10,32 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 
-def rot_x(a: ArrayLike) -> np.ndarray:
-    """(..., 3, 3) turns by ``a`` (...,) [rad] about +x."""
+def _turn(a: ArrayLike, i: int, j: int, k: int) -> np.ndarray:
+    """(..., 3, 3) turns by ``a`` (...,) [rad] about axis ``k``, (i, j, k) a cyclic order of (x, y, z)."""
     a = np.asarray(a, dtype=float)
     c, s = np.cos(a), np.sin(a)
-    o, i = np.zeros_like(a), np.ones_like(a)
-    return np.stack([np.stack([i, o, o], -1), np.stack([o, c, -s], -1), np.stack([o, s, c], -1)], -2)
+    R = np.zeros(a.shape + (3, 3))  # filled in place: a tenth of nested np.stack's cost for one angle
+    R[..., k, k] = 1.0
+    R[..., i, i] = c
+    R[..., j, j] = c
+    R[..., i, j] = -s
+    R[..., j, i] = s
+    return R
+
+
+def rot_x(a: ArrayLike) -> np.ndarray:
+    """(..., 3, 3) turns by ``a`` (...,) [rad] about +x."""
+    return _turn(a, 1, 2, 0)
 
 
 def rot_y(a: ArrayLike) -> np.ndarray:
     """(..., 3, 3) turns by ``a`` (...,) [rad] about +y."""
-    a = np.asarray(a, dtype=float)
-    c, s = np.cos(a), np.sin(a)
-    o, i = np.zeros_like(a), np.ones_like(a)
-    return np.stack([np.stack([c, o, s], -1), np.stack([o, i, o], -1), np.stack([-s, o, c], -1)], -2)
+    return _turn(a, 2, 0, 1)
 
 
 def rot_z(a: ArrayLike) -> np.ndarray:
     """(..., 3, 3) turns by ``a`` (...,) [rad] about +z."""
-    a = np.asarray(a, dtype=float)
-    c, s = np.cos(a), np.sin(a)
-    o, i = np.zeros_like(a), np.ones_like(a)
-    return np.stack([np.stack([c, -s, o], -1), np.stack([s, c, o], -1), np.stack([o, o, i], -1)], -2)
+    return _turn(a, 0, 1, 2)
 
 
 def rz_rx_ry_columns(yaw: ArrayLike, roll: ArrayLike, pitch: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -65,14 +69,11 @@ def rodrigues(axis: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
     """(..., 3, 3) rotation by the angle with cosine c and sine s about unit ``axis`` (..., 3)."""
     x, y, z = axis[..., 0], axis[..., 1], axis[..., 2]
     C = 1.0 - c
-    return np.stack(
-        [
-            np.stack([c + x * x * C, x * y * C - z * s, x * z * C + y * s], -1),
-            np.stack([y * x * C + z * s, c + y * y * C, y * z * C - x * s], -1),
-            np.stack([z * x * C - y * s, z * y * C + x * s, c + z * z * C], -1),
-        ],
-        -2,
-    )
+    R = np.empty(np.broadcast_shapes(np.shape(x), np.shape(c), np.shape(s)) + (3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 0, 2] = c + x * x * C, x * y * C - z * s, x * z * C + y * s
+    R[..., 1, 0], R[..., 1, 1], R[..., 1, 2] = y * x * C + z * s, c + y * y * C, y * z * C - x * s
+    R[..., 2, 0], R[..., 2, 1], R[..., 2, 2] = z * x * C - y * s, z * y * C + x * s, c + z * z * C
+    return R
 
 
 def mat_vec(R: np.ndarray, v: np.ndarray) -> np.ndarray:

@@ -19,7 +19,10 @@ SIGNS: Final = (1.0, -1.0)
 
 def unit_dir(a: np.ndarray) -> np.ndarray:
     """(..., 3) direction at angle a about +y: Ry(a) x = (cos a, 0, -sin a)."""
-    return np.stack([np.cos(a), np.zeros_like(a), -np.sin(a)], axis=-1)
+    a = np.asarray(a, dtype=float)
+    out = np.zeros(a.shape + (3,))
+    out[..., 0], out[..., 2] = np.cos(a), -np.sin(a)
+    return out
 
 
 def wrap_angle(a: Any) -> np.ndarray:
@@ -32,7 +35,9 @@ def det_inv(M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     a, b, c, d = M[..., 0, 0], M[..., 0, 1], M[..., 1, 0], M[..., 1, 1]
     det = a * d - b * c
     det_s = np.where(np.abs(det) > 1e-300, det, 1e-300)
-    inv = np.stack([np.stack([d, -b], -1), np.stack([-c, a], -1)], -2) / det_s[..., None, None]
+    inv = np.empty(np.shape(det) + (2, 2))
+    inv[..., 0, 0], inv[..., 0, 1], inv[..., 1, 0], inv[..., 1, 1] = d, -b, -c, a
+    inv /= det_s[..., None, None]
     return inv, det
 
 
@@ -44,8 +49,9 @@ def margins(delta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def angle_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Angle [rad] between vectors (..., 3), in [0, pi]."""
-    cr = np.linalg.norm(np.cross(u, v), axis=-1)
-    return np.arctan2(cr, (u * v).sum(-1))
+    ux, uy, uz, vx, vy, vz = u[..., 0], u[..., 1], u[..., 2], v[..., 0], v[..., 1], v[..., 2]
+    cx, cy, cz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx  # u x v, written out (np.cross is slow)
+    return np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz)
 
 
 class LinkageCore:
@@ -68,16 +74,17 @@ class LinkageCore:
         """(..., 2, 3) ball joints a, b in the shin frame, and their derivatives d/droll, d/dpitch."""
         g = self.g
         cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
-        out, d_r, d_p = [], [], []
-        for s in SIGNS:
+        shape = np.broadcast_shapes(np.shape(cr), np.shape(cp)) + (2, 3)
+        out, d_r, d_p = np.empty(shape), np.empty(shape), np.empty(shape)
+        for i, s in enumerate(SIGNS):
             fx, fy, fz = g.foot_x, s * g.foot_lateral_offset, g.foot_z
             # Ry(p) f = (fx cp + fz sp, fy, -fx sp + fz cp); then Rx(r)
-            px, py, pz = fx * cp + fz * sp, fy + 0.0 * cp, -fx * sp + fz * cp
+            px, pz = fx * cp + fz * sp, -fx * sp + fz * cp
             qx, qz = -fx * sp + fz * cp, -fx * cp - fz * sp  # d/dp of px, pz
-            out.append(np.stack([px, py * cr - pz * sr, py * sr + pz * cr - self.l2], axis=-1))
-            d_r.append(np.stack([0.0 * px, -py * sr - pz * cr, py * cr - pz * sr], axis=-1))
-            d_p.append(np.stack([qx, -qz * sr, qz * cr], axis=-1))
-        return np.stack(out, axis=-2), np.stack(d_r, axis=-2), np.stack(d_p, axis=-2)
+            out[..., i, 0], out[..., i, 1], out[..., i, 2] = px, fy * cr - pz * sr, fy * sr + pz * cr - self.l2
+            d_r[..., i, 0], d_r[..., i, 1], d_r[..., i, 2] = 0.0, -fy * sr - pz * cr, fy * cr - pz * sr
+            d_p[..., i, 0], d_p[..., i, 1], d_p[..., i, 2] = qx, -qz * sr, qz * cr
+        return out, d_r, d_p
 
     def lever_tip(self, alpha: np.ndarray) -> np.ndarray:
         """(..., 2, 3) lever tips in the shin frame for lever angles alpha (..., 2)."""

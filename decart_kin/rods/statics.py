@@ -79,7 +79,6 @@ def rod_state(
     share = np.empty(shape + (N_RODS,))
     force = np.empty(shape + (N_RODS,))
     active = np.empty(shape + (N_RODS,), dtype=bool)
-    residual = np.zeros(shape)
     pivots: dict[str, np.ndarray] = {
         "hip_pitch_axis": np.zeros(shape + (3,)),
         "leg_length_axis": L,
@@ -87,42 +86,48 @@ def rod_state(
         "knee_lower_axis": K2,
         "ankle": A,
     }
-    phases = (g.thigh_front_phase, g.thigh_rear_phase, g.knee_front_phase, g.knee_rear_phase)
-    radii = (g.thigh_crank_radius, g.thigh_crank_radius, g.knee_crank_radius, g.knee_crank_radius)
-    for c, sgn in enumerate(SIGNS):
+    phases = np.array([g.thigh_front_phase, g.thigh_rear_phase, g.knee_front_phase, g.knee_rear_phase])
+    radii = np.array([g.thigh_crank_radius] * 2 + [g.knee_crank_radius] * 2)
+    nominal = np.array([core.l2] * 2 + [core.knee_rod_len] * 2)
+    # the 8 pair rods at once: (..., channel, rod k, 3); rod k runs motor -> idler (k < 2) or idler -> lever
+    arm = radii[:, None] * unit_dir(raw.motor[..., :, None] + phases)
+    lateral = np.array([[0.0, sgn * g.lateral_offset, 0.0] for sgn in SIGNS])  # (channel, 3)
+    M = L[..., None, :] + core.o + lateral
+    Q = K1[..., None, :] + core.o + lateral
+    Kl = K2[..., None, :] + lateral
+    p0 = np.stack([M, M, Q, Q], axis=-2)
+    p1 = np.stack([Q, Q, Kl, Kl], axis=-2)
+    e0, e1 = p0 + arm, p1 + arm
+    rod = e1 - e0
+    length_err = np.abs(np.linalg.norm(rod, axis=-1) - nominal)  # (..., 2, 4)
+    # the thigh and knee rods must also stay parallel to their links (the parallelogram condition)
+    ref = np.stack([t_dir, t_dir, k_dir, k_dir], axis=-2)[..., None, :, :]
+    parallel_err = np.linalg.norm(rod - nominal[:, None] * ref, axis=-1)
+    # in each pair the rod with the larger share is active (the front one on a tie)
+    active_pairs = np.stack(
+        [
+            share_pairs[..., 0] >= share_pairs[..., 1],
+            share_pairs[..., 1] > share_pairs[..., 0],
+            share_pairs[..., 2] >= share_pairs[..., 3],
+            share_pairs[..., 3] > share_pairs[..., 2],
+        ],
+        axis=-1,
+    )
+    push_err = np.abs(np.linalg.norm(F_h - T_h, axis=-1) - core.rho)  # (..., 2)
+    for c in range(2):
         ch = "ab"[c]
-        y = np.array([0.0, sgn * g.lateral_offset, 0.0])
-        M = L + core.o + y
-        Q = K1 + core.o + y
-        Kl = K2 + y
-        pivots[f"motor_{ch}"], pivots[f"idler_{ch}"], pivots[f"lever_{ch}"] = M, Q, Kl
+        pivots[f"motor_{ch}"], pivots[f"idler_{ch}"], pivots[f"lever_{ch}"] = M[..., c, :], Q[..., c, :], Kl[..., c, :]
         pivots[f"ball_{ch}"] = F_h[..., c, :]
-        for k in range(4):
-            arm = radii[k] * unit_dir(raw.motor[..., c] + phases[k])
-            p0, p1 = (M, Q) if k < 2 else (Q, Kl)
-            e0, e1 = p0 + arm, p1 + arm
-            i = 5 * c + k
-            ends[..., i, 0, :], ends[..., i, 1, :] = e0, e1
-            nominal = core.l2 if k < 2 else core.knee_rod_len
-            residual = np.maximum(residual, np.abs(np.linalg.norm(e1 - e0, axis=-1) - nominal))
-            trans[..., i], marg[..., i] = mu[..., c, k], margin[..., c, k]
-            share[..., i], force[..., i] = share_pairs[..., c, k], force_pairs[..., c, k]
-            active[..., i] = share_pairs[..., c, k] > share_pairs[..., c, k ^ 1] if k % 2 else (
-                share_pairs[..., c, k] >= share_pairs[..., c, k ^ 1]
-            )
-        i = 5 * c + 4
+        pair, i = slice(5 * c, 5 * c + 4), 5 * c + 4
+        ends[..., pair, 0, :], ends[..., pair, 1, :] = e0[..., c, :, :], e1[..., c, :, :]
+        trans[..., pair], marg[..., pair] = mu[..., c, :], margin[..., c, :]
+        share[..., pair], force[..., pair] = share_pairs[..., c, :], force_pairs[..., c, :]
+        active[..., pair] = active_pairs[..., c, :]
         ends[..., i, 0, :], ends[..., i, 1, :] = T_h[..., c, :], F_h[..., c, :]
-        residual = np.maximum(residual, np.abs(np.linalg.norm(F_h[..., c, :] - T_h[..., c, :], axis=-1) - core.rho))
         trans[..., i] = lever_mu[..., c]
         marg[..., i] = np.minimum(lever_margin[..., c], foot_margin[..., c])
         share[..., i], force[..., i], active[..., i] = push_share[..., c], push_force[..., c], True
-    # the thigh and knee rods must also stay parallel to their links (the parallelogram condition)
-    for c in range(2):
-        for k in range(4):
-            e = ends[..., 5 * c + k, 1, :] - ends[..., 5 * c + k, 0, :]
-            ref = t_dir if k < 2 else k_dir
-            nominal = core.l2 if k < 2 else core.knee_rod_len
-            residual = np.maximum(residual, np.linalg.norm(e - nominal * ref, axis=-1))
+    residual = np.max(np.concatenate([length_err, parallel_err, push_err[..., None]], axis=-1), axis=(-2, -1))
     del dT, A
     return RodState(
         leg_length_angle=j3,
