@@ -19,7 +19,6 @@ from typing import Literal
 
 import numpy as np
 import viser
-import viser.transforms as vtf
 
 from decart_kin.capability import (
     FootNumbers,
@@ -33,6 +32,7 @@ from decart_kin.design import Design
 from decart_kin.errors import DecartError
 from decart_kin.reachable import reachable_region
 
+from .quaternions import wxyz_from_matrix
 from .theme import ELLIPSOID_RGB, POLYTOPE_RGB, REACH_DECART_RGB, REACH_SERIAL_RGB
 
 View = Literal["none", "velocity", "force", "reach"]
@@ -141,7 +141,7 @@ class CapabilityView:
         if self.view == "velocity":
             ell = velocity_ellipsoid(J, qd_max)
             d.ellipsoid.position = tuple(p)
-            d.ellipsoid.wxyz = tuple(vtf.SO3.from_matrix(ell.axes).wxyz)
+            d.ellipsoid.wxyz = wxyz_from_matrix(ell.axes)
             s = np.maximum(ell.semi_axes_mps * VELOCITY_SCALE, 1e-4)
             d.ellipsoid.scale = (float(s[0]), float(s[1]), float(s[2]))
             d.ellipsoid.visible = True

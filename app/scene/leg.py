@@ -20,6 +20,7 @@ import viser
 import viser.transforms as vtf
 import yourdfpy
 
+from .quaternions import Quat, turned_wxyz
 from .theme import RGB
 from .urdf_scene import node_path
 
@@ -27,8 +28,9 @@ from .urdf_scene import node_path
 @dataclass(frozen=True)
 class _MovingJoint:
     name: str
-    origin: vtf.SO3
-    axis: np.ndarray
+    origin: Quat  #: wxyz of the joint origin's rotation
+    axis: tuple[float, float, float]  #: unit axis
+    scale: float  #: the URDF axis' length (the angle is scaled by it, as exp(axis * angle) does)
     mimic: tuple[str, float, float] | None  #: (leader, multiplier, offset)
     frame: viser.FrameHandle
 
@@ -86,8 +88,14 @@ class LegView:
                     if joint.mimic is not None
                     else None
                 )
-                out.append(_MovingJoint(joint.name, vtf.SO3.from_matrix(joint.origin[:3, :3]),
-                                        np.asarray(joint.axis, float), mimic, handle))
+                axis = np.asarray(joint.axis, float)
+                n = float(np.linalg.norm(axis))
+                if not n > 0.0:
+                    raise ValueError(f"joint {joint.name!r}: axis {joint.axis} has no direction")
+                o = vtf.SO3.from_matrix(joint.origin[:3, :3]).wxyz
+                u = axis / n
+                out.append(_MovingJoint(joint.name, (float(o[0]), float(o[1]), float(o[2]), float(o[3])),
+                                        (float(u[0]), float(u[1]), float(u[2])), n, mimic, handle))
             elif joint.type != "fixed":
                 raise ValueError(f"joint {joint.name!r}: type {joint.type!r}; a LegView draws revolute joints only")
         return tuple(out)
@@ -121,7 +129,7 @@ class LegView:
                 a = k * float(values[leader]) + off
             if last.get(j.name) != a:  # an unchanged joint sends nothing
                 last[j.name] = a
-                j.frame.wxyz = tuple((j.origin @ vtf.SO3.exp(j.axis * a)).wxyz)
+                j.frame.wxyz = turned_wxyz(j.origin, j.axis, j.scale * a)
 
     def remove(self) -> None:
         """Remove the leg: its root frame, and with it every node below it."""

@@ -28,6 +28,7 @@ from ..state import ExplorerState
 from .animate import Animator
 from .events import AnimationOwner, AnimationStopped, DesignChanged, EventBus, PoseChanged, SessionClosed
 from .leg import LegView
+from .quaternions import wxyz_from_matrix
 from .target import PoseSource, PoseUpdate, Target, default_target
 from .theme import UNREACHABLE_RED
 from .urdf_scene import decart_urdf
@@ -99,7 +100,7 @@ class Session:
             pending, self._pending = self._pending, {}
         if not pending:
             return
-        with self.lock:
+        with self.lock, self.target.atomic():  # one wake-up of viser's event loop, not one per message
             if self.closed:
                 return
             for fn in pending.values():
@@ -262,7 +263,7 @@ class Session:
     def _place_gizmo(self, q: Sequence[float]) -> None:
         fk = forward_kinematics(self.design, np.array(q))
         self.gizmo.position = tuple(fk.position_m)
-        self.gizmo.wxyz = tuple(vtf.SO3.from_matrix(fk.rotation).wxyz)
+        self.gizmo.wxyz = wxyz_from_matrix(fk.rotation)
 
     def _on_gizmo(self, event: Any) -> None:
         self.move_foot_target(event.target.position, event.target.wxyz, event.phase)

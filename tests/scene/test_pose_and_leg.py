@@ -77,3 +77,31 @@ def test_the_leg_draws_the_links_where_pinocchio_puts_them(tab):
         oMi = data.oMi[model.getJointId(joint)]
         assert np.allclose(T[:3, 3], oMi.translation, atol=1e-9), joint
         assert np.allclose(T[:3, :3], oMi.rotation, atol=1e-9), joint
+
+
+def test_turned_wxyz_is_the_so3_product():
+    """The plain-float joint turn equals viser's ``SO3(origin) @ SO3.exp(axis * angle)`` on random inputs."""
+    from app.scene.quaternions import turned_wxyz
+
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        o = rng.normal(size=4)
+        o /= np.linalg.norm(o)
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        a = rng.uniform(-2 * np.pi, 2 * np.pi)
+        ref = (vtf.SO3(o) @ vtf.SO3.exp(axis * a)).wxyz
+        got = np.array(turned_wxyz(tuple(o), tuple(axis), a))
+        assert np.abs(got - ref).max() < 1e-14 or np.abs(got + ref).max() < 1e-14
+
+
+def test_wxyz_from_matrix_gives_back_the_rotation():
+    """The quaternion of a rotation matrix turns vectors as the matrix does (as viser reads wxyz)."""
+    from app.scene.quaternions import wxyz_from_matrix
+
+    rng = np.random.default_rng(12)
+    for _ in range(200):
+        R = vtf.SO3.exp(rng.uniform(-3.0, 3.0, 3)).as_matrix()
+        q = np.array(wxyz_from_matrix(R))
+        assert abs(np.linalg.norm(q) - 1.0) < 1e-12
+        assert np.abs(vtf.SO3(q).as_matrix() - R).max() < 1e-12
