@@ -4,8 +4,9 @@ A pose slider's callback to the queued scene update, and a design change to both
 (warm-started vs cold).
 
 Builds one explorer session exactly as a browser tab gets it (every panel: pose,
-rods, teach, design, FAST, export) on a viser server on a free loopback port, then
-moves the "height" and "x" sliders 1000 times. Each sample times the slider
+rods, teach, design, FAST, export) on a viser server on a free loopback port, waits until
+the tab's FAST worker processes have started and gone idle (their start takes both cores for a
+few seconds after a tab opens), then moves the "height" and "x" sliders 1000 times. Each sample times the slider
 assignment, which runs the callback synchronously: closed-form IK, the rod solver,
 the leg's joint frames, the gizmo, the rods and teach overlays and the GUI text,
 up to viser queueing the messages. No browser is needed (messages are queued the
@@ -30,6 +31,7 @@ import argparse
 import contextlib
 import io
 import json
+import os
 import platform
 import socket
 import time
@@ -41,6 +43,37 @@ def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def _cpu_s(pid: int) -> float:
+    """CPU seconds (user + system) a process has used so far, from ``/proc`` (0 when it is gone)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _settle(state, timeout_s: float = 60.0) -> float:
+    """Wait until the tab's pool of FAST workers has started and gone idle; the seconds it took.
+
+    A new tab starts its worker processes, and their imports take both cores for a few seconds:
+    a pose timed then measures that start, not the pose path. Idle: the workers used under 10 ms
+    of CPU in the last 0.5 s.
+    """
+    t0 = time.monotonic()
+    jobs = state.jobs
+    while len(jobs.worker_pids()) < jobs.limits.workers and time.monotonic() - t0 < timeout_s:
+        time.sleep(0.05)
+    last = sum(_cpu_s(p) for p in jobs.worker_pids())
+    while time.monotonic() - t0 < timeout_s:
+        time.sleep(0.5)
+        now = sum(_cpu_s(p) for p in jobs.worker_pids())
+        if now - last < 0.01:
+            break
+        last = now
+    return time.monotonic() - t0
 
 
 def main() -> int:
@@ -60,8 +93,10 @@ def main() -> int:
     with contextlib.redirect_stdout(io.StringIO()):
         server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
     try:
-        session = Session(server, ExplorerState())
+        state = ExplorerState()
+        session = Session(server, state)
         panels = build_panels(session)
+        settle_s = _settle(state)  # a tab as a user has it: its FAST workers started and idle
         pose, teach = panels.pose, panels.teach
         height, x = pose.target_sliders["height"], pose.target_sliders["x"]
         rng = np.random.default_rng(0)
@@ -109,6 +144,7 @@ def main() -> int:
         session.leg.set_joints = session.leg.set_joints_general  # type: ignore[method-assign]
         ms_stock, _ = run()
         session.close()
+        state.jobs.shutdown()
         fast = fast_path(args.fast_n)
     finally:
         server.stop()
@@ -116,6 +152,7 @@ def main() -> int:
         "benchmark": "ui_latency",
         "what": "pose slider callback -> scene update queued (IK + rods + leg + overlays + GUI), server side",
         "n": len(ms),
+        "settle_s": round(settle_s, 2),
         "p50_ms": round(float(np.percentile(ms, 50)), 3),
         "p95_ms": round(float(np.percentile(ms, 95)), 3),
         "max_ms": round(float(ms.max()), 3),
@@ -134,7 +171,8 @@ def main() -> int:
         "viser": viser.__version__,
     }
     print(f"pose slider -> scene update: p50 {out['p50_ms']:.2f} ms, p95 {out['p95_ms']:.2f} ms over {out['n']} updates"
-          " (rods, labels, gears, 4-bar, axis on)")
+          " (rods, labels, gears, 4-bar, axis on)"
+          f"; timed after the tab settled ({out['settle_s']:.1f} s)")
     print(f"  + capability views (both legs' velocity ellipsoids, DecARt-S by IK): "
           f"p50 {out['capability_p50_ms']:.2f} ms, p95 {out['capability_p95_ms']:.2f} ms")
     print(f"lesson animation (twin swing): {out['animation_fps']:.1f} frames/s drawn over {args.anim_s:g} s; one frame "
