@@ -49,7 +49,7 @@ from .errors import DecartError, InvalidInput, UnreachableTarget
 from .kinematics import FKResult, IKResult, OnUnreachable
 from .models import serial_urdf
 from .reach import as_batch, distance_error, first_unreachable, joint_range_error, orientation_error, targets
-from .rotations import mat_vec, rodrigues, rot_x, rot_y, rot_z, rotation_rpy, rpy_from_rotation
+from .rotations import cross, mat_vec, rodrigues, rot_x, rot_y, rot_z, rotation_rpy, rpy_from_rotation
 
 _LIMIT_TOL = 1e-12  #: [rad] slack on joint limits for rounding
 _REACH_TOL = 1e-12  #: slack on the cosine arguments (stretched knee, exact targets)
@@ -202,16 +202,16 @@ def _solve(g: SerialGeometry, p: np.ndarray, rpy: np.ndarray):
     a_hat = _unit(ankle)
     ey = np.broadcast_to(np.array([0.0, 1.0, 0.0]), shape + (3,))
     ex = np.broadcast_to(np.array([1.0, 0.0, 0.0]), shape + (3,))
-    Bw = np.stack([w_hat, ey, np.cross(w_hat, ey)], -1)  # columns: a right-handed frame holding w_hat
+    Bw = np.stack([w_hat, ey, cross(w_hat, ey)], -1)  # columns: a right-handed frame holding w_hat
     helper = np.where((np.abs(a_hat[..., 1]) < 0.9)[..., None], ey, ex)
     pa = _unit(helper - np.sum(helper * a_hat, -1, keepdims=True) * a_hat)
-    Ba = np.stack([a_hat, pa, np.cross(a_hat, pa)], -1)
+    Ba = np.stack([a_hat, pa, cross(a_hat, pa)], -1)
     F0 = Ba @ np.swapaxes(Bw, -1, -2)  # one thigh frame taking w_hat onto a_hat; the others: turned about a_hat
     x = mat_vec(F0 @ Ryk, ex)  # the shin's x axis (the ankle roll axis) at gamma = 0
     ty = R[..., :, 1]
     ax, at = np.sum(a_hat * x, -1), np.sum(a_hat * ty, -1)
     A = np.sum(x * ty, -1) - ax * at
-    B = np.sum(np.cross(a_hat, x) * ty, -1)
+    B = np.sum(cross(a_hat, x) * ty, -1)
     Cc = -ax * at  # A cos(gamma) + B sin(gamma) = Cc: the roll axis _|_ the foot's pitch axis
     r = np.hypot(A, B)
     small = r < 1e-13

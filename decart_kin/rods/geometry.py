@@ -12,6 +12,7 @@ from typing import Any, Final
 import numpy as np
 
 from ..rods_geometry import RodGeometry
+from ..rotations import cross
 
 #: Channel signs: channel a at y > 0, channel b at y < 0.
 SIGNS: Final = (1.0, -1.0)
@@ -49,9 +50,8 @@ def margins(delta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def angle_between(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     """Angle [rad] between vectors (..., 3), in [0, pi]."""
-    ux, uy, uz, vx, vy, vz = u[..., 0], u[..., 1], u[..., 2], v[..., 0], v[..., 1], v[..., 2]
-    cx, cy, cz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx  # u x v, written out (np.cross is slow)
-    return np.arctan2(np.sqrt(cx * cx + cy * cy + cz * cz), ux * vx + uy * vy + uz * vz)
+    c = cross(u, v)
+    return np.arctan2(np.sqrt((c * c).sum(-1)), (u * v).sum(-1))
 
 
 class LinkageCore:
