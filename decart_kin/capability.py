@@ -40,6 +40,7 @@ import numpy as np
 from .conventions import ACTUATED_JOINTS, ANKLE_FRAME, SOLE_FRAME
 from .design import Design
 from .errors import InvalidInput
+from .rotations import cross
 
 Leg = Literal["decart", "serial"]
 Point = Literal["ankle", "sole"]
@@ -314,7 +315,7 @@ def force_polytope(jacobian: np.ndarray, torque_limits_nm: np.ndarray, cap_n: fl
     faces = remap[hull.simplices]
     # orient every triangle outward (qhull's simplices are not consistently wound)
     a, b, c = verts[faces[:, 0]], verts[faces[:, 1]], verts[faces[:, 2]]
-    inward = np.einsum("ij,ij->i", np.cross(b - a, c - a), a - verts.mean(0)) < 0
+    inward = np.einsum("ij,ij->i", cross(b - a, c - a), a - verts.mean(0)) < 0
     faces[inward] = faces[inward][:, [0, 2, 1]]
     return ForcePolytope(vertices_n=verts, faces=faces, halfspaces=rows, joint_of_halfspace=owner, capped=capped)
 
