@@ -22,7 +22,7 @@ import viser.transforms as vtf
 from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.design import Design
 from decart_kin.errors import UnreachableTarget
-from decart_kin.kinematics import forward_kinematics, rpy_from_rotation
+from decart_kin.kinematics import FKResult, forward_kinematics, rpy_from_rotation
 
 from ..state import ExplorerState
 from .animate import Animator
@@ -34,6 +34,12 @@ from .theme import UNREACHABLE_RED
 from .urdf_scene import decart_urdf
 
 TEXT_HZ = 20.0  #: rate of the deferred text and read-out updates [Hz]
+
+
+def _fk_target(fk: FKResult) -> Target:
+    """The sole target of a pose, from its forward kinematics."""
+    p, rpy = fk.position_m, fk.rpy_rad
+    return Target(float(p[0]), float(p[1]), float(-p[2]), float(rpy[0]), float(rpy[1]), float(rpy[2]))
 
 
 class Session:
@@ -217,13 +223,10 @@ class Session:
                                      f"clamped to {c:g}")
                     out.append(c)
                 qt = tuple(out)
-            t = self._fk_target(qt)
-            return self.apply(qt, t, not clamped, "; ".join(notes), source, requested=t, clamped=tuple(clamped))
-
-    def _fk_target(self, q: Sequence[float]) -> Target:
-        fk = forward_kinematics(self.design, np.array(q))
-        p, rpy = fk.position_m, fk.rpy_rad
-        return Target(float(p[0]), float(p[1]), float(-p[2]), float(rpy[0]), float(rpy[1]), float(rpy[2]))
+            fk = forward_kinematics(self.design, np.array(qt))
+            t = _fk_target(fk)
+            return self.apply(qt, t, not clamped, "; ".join(notes), source, requested=t, clamped=tuple(clamped),
+                              fk=fk)
 
     def apply(
         self,
@@ -234,10 +237,12 @@ class Session:
         source: PoseSource,
         requested: Target | None = None,
         clamped: tuple[str, ...] = (),
+        fk: FKResult | None = None,
     ) -> PoseUpdate:
         """Draw a pose: the leg, the gizmo, then a :class:`~app.scene.events.PoseChanged` event.
 
         Everything drawn for the pose (the leg and every listener's overlays) goes out as one batch.
+        ``fk`` is the forward kinematics of ``q`` when the caller has it already (joint mode).
         """
         with self.lock, self.target.atomic():
             if self.closed and self.last is not None:
@@ -247,7 +252,7 @@ class Session:
             self.requested = requested or reached
             self.leg.set_joints(dict(zip(ACTUATED_JOINTS, qt, strict=True)))
             if source != "gizmo" or not reachable:
-                self._place_gizmo(qt)
+                self._place_gizmo(qt, fk)
             if reachable or clamped:
                 self.ghost.visible = False
             else:
@@ -260,8 +265,9 @@ class Session:
             self.events.publish(PoseChanged(upd))
             return upd
 
-    def _place_gizmo(self, q: Sequence[float]) -> None:
-        fk = forward_kinematics(self.design, np.array(q))
+    def _place_gizmo(self, q: Sequence[float], fk: FKResult | None = None) -> None:
+        if fk is None:
+            fk = forward_kinematics(self.design, np.array(q))
         self.gizmo.position = tuple(fk.position_m)
         self.gizmo.wxyz = wxyz_from_matrix(fk.rotation)
 

@@ -105,3 +105,20 @@ def test_wxyz_from_matrix_gives_back_the_rotation():
         q = np.array(wxyz_from_matrix(R))
         assert abs(np.linalg.norm(q) - 1.0) < 1e-12
         assert np.abs(vtf.SO3(q).as_matrix() - R).max() < 1e-12
+
+
+def test_joint_mode_puts_the_gizmo_at_the_fk_of_the_pose_and_the_design(tab):
+    """Joint-space posing keeps the gizmo on the sole: a new pose, and the same pose on a new design."""
+    s = tab.session
+    q1 = np.array([0.1, -0.05, 0.3, -0.7, 0.05, -0.2])
+    q2 = np.array([-0.1, 0.05, -0.2, -1.0, -0.05, 0.1])
+    for q in (q1, q2):
+        s.set_joints(q)
+        assert np.allclose(s.gizmo.position, forward_kinematics(s.design, q).position_m, atol=1e-9)
+    old = forward_kinematics(s.design, q2).position_m
+    s.set_design(s.design.with_values({"thigh_length": 1.1 * s.design.values()["thigh_length"]}))
+    s.set_joints(q2)
+    new = forward_kinematics(s.design, q2).position_m
+    assert np.linalg.norm(new - old) > 0.01  # the longer thigh moves the sole: a stale FK would show
+    assert np.allclose(s.gizmo.position, new, atol=1e-9)
+    assert np.allclose([s.reached.x, s.reached.y, -s.reached.height], new, atol=1e-9)
