@@ -17,7 +17,8 @@ per-joint update.
 
 The Teach tab's drawings are on in every run (part labels, meshing knee gears, 4-bar, motor
 colours, leg axis and ankle path); a second run adds the capability views (velocity
-ellipsoid of DecARt and of DecARt-S, shown beside it and posed by its own IK each time).
+ellipsoid of DecARt and of DecARt-S, shown beside it and posed by its own IK each time), a third
+shows both legs' force polytopes instead.
 Then the lesson's twin-swing step plays through the session's animator for ``--anim-s``
 seconds: frames per second drawn, and the cost of one frame (leg, DecARt-S, every overlay,
 one atomic batch) timed by scrubbing through every sample. Last line: one JSON object.
@@ -121,6 +122,8 @@ def main() -> int:
         teach.cap_view.value = "Velocity ellipsoid"
         ms_cap, _ = run()
         caps_drawn = sorted(teach.scene.capability.q)
+        teach.cap_view.value = "Force polytope"  # both legs' force polytopes (qhull) instead
+        ms_force, _ = run()
         teach.cap_view.value = "None"
         teach.show_serial.value = False
         # Lesson animation: frames per second through the session's animator, then the cost of one frame.
@@ -164,6 +167,8 @@ def main() -> int:
         "capability_p50_ms": round(float(np.percentile(ms_cap, 50)), 3),
         "capability_p95_ms": round(float(np.percentile(ms_cap, 95)), 3),
         "capability_legs": caps_drawn,
+        "capability_force_p50_ms": round(float(np.percentile(ms_force, 50)), 3),
+        "capability_force_p95_ms": round(float(np.percentile(ms_force, 95)), 3),
         "animation_fps": round(float(fps), 1),
         "animation_frames": int(frames),
         "animation_frame_p95_ms": round(float(np.percentile(frame_ms, 95)), 3),
@@ -175,6 +180,8 @@ def main() -> int:
           f"; timed after the tab settled ({out['settle_s']:.1f} s)")
     print(f"  + capability views (both legs' velocity ellipsoids, DecARt-S by IK): "
           f"p50 {out['capability_p50_ms']:.2f} ms, p95 {out['capability_p95_ms']:.2f} ms")
+    print(f"  + capability views (both legs' force polytopes, DecARt-S by IK): "
+          f"p50 {out['capability_force_p50_ms']:.2f} ms, p95 {out['capability_force_p95_ms']:.2f} ms")
     print(f"lesson animation (twin swing): {out['animation_fps']:.1f} frames/s drawn over {args.anim_s:g} s; one frame "
           f"(both legs, every overlay, one batch) p95 {out['animation_frame_p95_ms']:.2f} ms")
     print(f"baseline, leg posed as ViserUrdf.update_cfg does: p50 {out['stock_update_cfg_p50_ms']:.2f} ms, "
