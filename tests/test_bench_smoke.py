@@ -28,7 +28,8 @@ def _last_json(args: list[str], timeout_s: float = 240) -> dict:
     [
         (["bench/ik_bench.py", "--n", "20000", "--sample", "5"], ["batch_poses_per_s", "ratio_dls_over_single"]),
         (["bench/rods_bench.py", "--n", "2000", "--sample", "5", "--repeat", "1"], ["n_poses"]),
-        (["bench/ui_latency.py", "--n", "30", "--fast-n", "1"], ["p95_ms", "speedup_p95_vs_stock", "fast_identical",
+        (["bench/ui_latency.py", "--n", "30", "--fast-n", "1"], ["p95_ms", "capability_force_p95_ms", "settle_s",
+                                                            "speedup_p95_vs_stock", "fast_identical",
                                                             "fast_speedup_p50_old_path_over_warm"]),
         (["bench/fast_bench.py", "--repeat", "1"], ["legs"]),
         (["bench/fast_sensitivity.py"], ["rows", "wall_s"]),
