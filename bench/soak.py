@@ -21,7 +21,6 @@ import argparse
 import json
 import os
 import random
-import socket
 import subprocess
 import sys
 import threading
@@ -33,6 +32,7 @@ from typing import Any
 import httpx
 import numpy as np
 import psutil
+from _net import free_port  # bench/_net.py (this script's directory is on sys.path)
 
 REPO = Path(__file__).resolve().parents[1]
 HOST = "127.0.0.1"
@@ -45,11 +45,6 @@ uvicorn.run(create_app(scene=False), host="127.0.0.1", port=int(sys.argv[1]), lo
 SLOW_FAST = {"params": {"dt_s": 5e-4, "resolution_s": 5e-4, "early_stop": False}}
 QUICK_FAST = {"params": {"resolution_s": 0.005}}
 
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind((HOST, 0))
-        return s.getsockname()[1]
 
 
 def _start_server(port: int) -> subprocess.Popen:
@@ -270,7 +265,7 @@ def main(argv: list[str] | None = None) -> int:
     if not (0 < args.seconds <= 3600 and 1 <= args.clients <= 64):
         print("soak: --seconds in (0, 3600], --clients in [1, 64]", file=sys.stderr)
         return 2
-    port = _free_port()
+    port = free_port(HOST)
     base = f"http://{HOST}:{port}"
     proc = _start_server(port)
     try:

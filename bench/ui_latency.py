@@ -34,16 +34,10 @@ import io
 import json
 import os
 import platform
-import socket
 import time
 
 import numpy as np
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
+from _net import free_port  # bench/_net.py (this script's directory is on sys.path)
 
 
 def _cpu_s(pid: int) -> float:
@@ -92,7 +86,7 @@ def main() -> int:
     from app.state import ExplorerState
 
     with contextlib.redirect_stdout(io.StringIO()):
-        server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
+        server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
     try:
         state = ExplorerState()
         session = Session(server, state)
@@ -227,7 +221,7 @@ def fast_path(n: int) -> dict:
     servers = []
     for mode, state in (("warm", pool), ("cold", pool), ("old", old)):
         with contextlib.redirect_stdout(io.StringIO()):
-            servers.append(viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False))
+            servers.append(viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False))
         session = Session(servers[-1], state)
         panels = build_panels(session)
         panels.fast.runs.warm = mode != "cold"

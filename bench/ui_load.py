@@ -25,7 +25,6 @@ import contextlib
 import io
 import json
 import os
-import socket
 import statistics
 import subprocess
 import sys
@@ -36,6 +35,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
+from _net import free_port  # bench/_net.py (this script's directory is on sys.path)
 
 REPO = Path(__file__).resolve().parents[1]
 CHROMIUM = "/usr/bin/chromium"
@@ -44,11 +44,6 @@ ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--
 VIEWPORT = {"width": 1280, "height": 720}
 SCENE_AREA = (slice(160, None), slice(0, 860))  #: rows, columns of the screenshot left of the control panel
 
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def dark_pixels(png: bytes) -> int:
@@ -65,9 +60,9 @@ def serve(root: Path, old: bool = False) -> Iterator[dict]:
 
     This tree picks viser's port itself (one browsers refuse); an ``old`` tree gets a free ordinary one.
     """
-    port = _free_port()
+    port = free_port()
     env = dict(os.environ, PYTHONPATH=str(root))
-    viser = ["--viser-port", str(_free_port())] if old else []
+    viser = ["--viser-port", str(free_port())] if old else []
     proc = subprocess.Popen([sys.executable, "-m", "decart_kin.cli", "serve", "--host", "127.0.0.1", "--port",
                              str(port), *viser], cwd=root, env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
