@@ -1,0 +1,84 @@
+"""No two label texts overlap in the camera presets, for designs across the Design tab's ranges, DecARt-S beside or not.
+
+Each design is set the way a person does (the Design panel's ``apply``, one key at a time); the labels are checked at
+the pose the tab then shows (the sole target kept when reachable) and at the design's standing pose. The screen-box
+model is :mod:`tests.scene.label_boxes` (~5 px a character, ~10 px a line, anchored as the label says), the anchors
+composed from the scene's nodes; the camera is the preset's (:func:`app.scene.camera.preset_view`, as the preset
+buttons set it, DecARt-S moved beside DecARt for that view).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from app.scene.camera import preset_view
+from app.scene.target import default_target
+
+from .label_boxes import anchors, gap, screen_boxes
+
+#: Designs across the Design tab's ranges: the accepted ends of each geometry slider, a few values between,
+#: the A/B test's design B (tests/scene/test_compare.py) and a 0.9 m reach (l1 + l3 + 2 l2 = 0.06 + 0.08 + 0.76).
+DESIGNS: dict[str, dict[str, float]] = {
+    "default": {},
+    "ab_design_b": {"thigh_length": 0.35},
+    "reach_0.9m": {"thigh_length": 0.38},
+    "thigh_min": {"thigh_length": 0.125},  # below ~0.124 m the pushrods reach a dead centre
+    "thigh_0.6": {"thigh_length": 0.6},
+    "thigh_max": {"thigh_length": 1.0},
+    "hip_link_0": {"hip_link_length": 0.0},
+    "hip_link_max": {"hip_link_length": 0.5},
+    "knee_link_min": {"knee_link_length": 0.034},  # the rods refuse shorter knee links
+    "knee_link_max": {"knee_link_length": 0.44},  # ... and longer ones
+    "ankle_height_0": {"ankle_height": 0.0},
+    "ankle_height_max": {"ankle_height": 0.3},
+    "fold_most": {"leg_length.lower": -1.55},
+    "fold_least": {"leg_length.lower": -0.006},
+    "hip_and_knee_0.2": {"hip_link_length": 0.2, "knee_link_length": 0.2},
+}
+PRESETS = ("side", "front", "three_quarter")
+
+
+def _overlaps(tab, serial: bool) -> tuple[list[str], float]:
+    """Every overlapping pair (as 'preset: a over b') of the labels shown, and the smallest gap [tan units]."""
+    s, scene = tab.session, tab.panels.teach.scene
+    reach = s.design.ankle_reach_m[1] + s.design.l4
+    legs = [("", s.leg, scene.labels)]
+    if serial:
+        assert scene.serial.shown and scene.serial.labels is not None
+        legs.append(("S.", scene.serial.leg, scene.serial.labels))
+    bad, smallest = [], float("inf")
+    for preset in PRESETS:
+        scene.set_camera(preset)  # a click on the preset: DecARt-S moves beside DecARt for this view
+        view, _ = preset_view(preset, reach, serial_shown=serial)
+        pts, texts, anchor = {}, {}, {}
+        for prefix, leg, labels in legs:
+            for key, x in anchors(leg, labels).items():
+                h = labels.handles[key]
+                if h.visible:
+                    pts[prefix + key], texts[prefix + key], anchor[prefix + key] = x, h.text, h.anchor
+        boxes = screen_boxes(view, pts, texts, anchor)
+        keys = sorted(boxes)
+        assert len(keys) >= (15 if serial else 10)  # every label is checked, none is hidden to pass
+        for i, a in enumerate(keys):
+            for b in keys[i + 1:]:
+                g = gap(boxes[a], boxes[b])
+                smallest = min(smallest, g)
+                if g <= 0.0:
+                    bad.append(f"{preset}: {a} over {b}")
+    return bad, smallest
+
+
+@pytest.mark.parametrize("serial", [False, True], ids=["decart", "with_serial"])
+@pytest.mark.parametrize("name", list(DESIGNS))
+def test_label_texts_do_not_overlap_in_the_camera_presets(tab, name, serial):
+    """No two label texts (DecARt's, and DecARt-S's when shown) overlap in the side, front and three-quarter views."""
+    s, teach = tab.session, tab.panels.teach
+    if serial:
+        teach.show_serial.value = True
+    for key, value in DESIGNS[name].items():
+        assert tab.panels.design.apply(key, value), f"{name}: {key} = {value} refused"
+    kept, _ = _overlaps(tab, serial)
+    s.set_target(default_target(s.design))  # the design's own standing pose
+    standing, _ = _overlaps(tab, serial)
+    problems = [f"kept pose, {p}" for p in kept] + [f"standing pose, {p}" for p in standing]
+    assert not problems, f"{name}: " + "; ".join(problems)
