@@ -22,15 +22,17 @@ PRESET_LABELS: dict[Preset, str] = {
     "three_quarter": "Three-quarter",
     "fit": "Fit to the leg(s)",
 }
-#: Distance [m] between DecARt's and DecARt-S's hip-pitch axes, across the view.
+#: Distance [m] between DecARt's and DecARt-S's hip-pitch axes, across the view, for legs up to
+#: :data:`SERIAL_GAP_REACH_M` long (the shipped design's 0.77 m); longer legs stand apart in proportion.
 SERIAL_GAP_M = 0.9
+SERIAL_GAP_REACH_M = 0.77
 #: View directions (from the camera to the scene), unit after normalisation.
 _DIRECTIONS: dict[str, tuple[float, float, float]] = {
     "side": (0.0, 1.0, 0.0),  # from the robot's right (-y): x (forward) points right on screen
     "front": (-1.0, 0.0, 0.0),  # from ahead of the robot
     "three_quarter": (-0.62, 0.74, 0.16),  # front-right, slightly from below the hip
 }
-_FOV_RAD = math.radians(75.0)  #: viser's default vertical field of view
+FOV_RAD = math.radians(75.0)  #: viser's default vertical field of view
 _MARGIN = 1.15
 #: Share of the window's width the GUI panel covers on the right (the legs are framed in the rest).
 PANEL_FRACTION = 0.31
@@ -57,14 +59,23 @@ def right_of(direction: np.ndarray) -> np.ndarray:
     return r / n if n > 1e-9 else np.array([1.0, 0.0, 0.0])
 
 
-def serial_offset(direction: np.ndarray) -> tuple[float, float, float]:
+def serial_gap_m(reach_m: float) -> float:
+    """Distance [m] between the two legs' hip-pitch axes for legs ``reach_m`` long (hip-pitch axis to sole).
+
+    The legs' boxes (:func:`leg_box`) are 0.9 reach wide, and the camera steps back in proportion to
+    the reach, so the labels' text grows with it too: the gap grows with the reach above the shipped leg's.
+    """
+    return SERIAL_GAP_M * max(1.0, reach_m / SERIAL_GAP_REACH_M)
+
+
+def serial_offset(direction: np.ndarray, reach_m: float = SERIAL_GAP_REACH_M) -> tuple[float, float, float]:
     """Where DecARt-S's root goes [m] so it stands right of DecARt at the same depth for a view ``direction``."""
-    r = SERIAL_GAP_M * right_of(direction)
+    r = serial_gap_m(reach_m) * right_of(direction)
     return (float(r[0]), float(r[1]), 0.0)
 
 
 def frame_box(direction: np.ndarray, lo: np.ndarray, hi: np.ndarray, aspect: float = 1.6,
-              fov_rad: float = _FOV_RAD, panel: float = PANEL_FRACTION) -> CameraView:
+              fov_rad: float = FOV_RAD, panel: float = PANEL_FRACTION) -> CameraView:
     """A camera looking along ``direction`` that shows the box [lo, hi] [m] whole (pinhole, vertical ``fov_rad``).
 
     The box is framed in the left ``1 - panel`` of the window (the GUI panel covers the rest): the camera
@@ -112,6 +123,6 @@ def preset_view(preset: Preset, reach_m: float, serial_shown: bool, current: np.
         direction = np.asarray(current, float) if current is not None else np.array(_DIRECTIONS["three_quarter"])
     else:
         direction = np.array(_DIRECTIONS[preset])
-    offset = serial_offset(direction)
+    offset = serial_offset(direction, reach_m)
     lo, hi = leg_box(reach_m, offset if serial_shown else None, decart=decart_shown)
     return frame_box(direction, lo, hi, aspect=aspect), offset

@@ -5,83 +5,233 @@ with the leg in the same scene update and costs nothing per frame. The leg axis 
 the ankle path both lie on the hip link's -z axis (the ankle stays on the leg axis), so
 their labels are children of the hip link too.
 
-Many parts meet at the hip (the hip axes, the pitch, length and both ankle motors, the
-length joint, the top of the leg axis): their labels stand off their parts at staggered
-heights, each with a thin leader line back to the part it names, so no two labels share
-a spot in the three-quarter or the side view (a test holds every pair apart).
+Each label names a point of its part, taken from the design (segment lengths, the
+motors' places of :func:`app.scene.parts_view.motor_spots`, the rods' motor axes); where
+its text stands is searched per design (:func:`app.scene.label_layout.place_labels`) so
+no two texts meet in the side, front and three-quarter presets, with DecARt-S beside or
+not, nor in the Study tab's side view. A label standing off its part has a thin leader
+line back to it.
 """
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 import viser
 
+from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.design import Design
+from decart_kin.errors import DecartError
+from decart_kin.models import design_urdf, serial_urdf
+from decart_kin.rods import solve_rods
+from decart_kin.serial import SERIAL_ACTUATED_JOINTS
+from decart_kin.serial_kinematics import serial_ik
 
+from .camera import PRESETS, frame_box, leg_box, preset_view
+from .label_layout import FONT_SCALE, Anchor, FixedText, LayoutView, link_frames, place_labels
 from .leg import LegView
+from .parts_view import motor_spots
+from .rods_overlay import STAGE_LABELS, drawn_points, stage_text
+from .target import Target, default_target
 
 Vec = tuple[float, float, float]
 LEADER_RGB = (90, 90, 90)
 LEADER_WIDTH_M = 0.002
+#: A label whose anchor is nearer its part than this [m] has no leader line.
+LEADER_MIN_M = 0.03
+#: The Study tab's pictures [px] the layout allows for: the ratio map and the FAST lines
+#: (:func:`decart_kin.study.picture.render_picture`: 6.4 x 4.8 and 7.6 x 4.4 in at 120 dpi).
+STUDY_PICTURES_PX = ((768, 576), (912, 528))
 
 
 @dataclass(frozen=True)
 class LabelSpot:
-    """A label: its key, text, the link it hangs on, its position [m] in that link's frame.
+    """A label: its key, text, the link it hangs on, the point it names [m] in that link's frame.
 
-    ``part`` (same frame) is the point it names when the label stands off it; a leader line joins the two.
+    ``position`` (same frame) and ``anchor`` are where its text stands (:func:`decart_labels`); a leader
+    line joins ``part`` and ``position`` when they are apart.
     """
 
     key: str
     text: str
     link: str
-    position: Vec
-    part: Vec | None = None
+    part: Vec
+    position: Vec | None = None
+    anchor: Anchor = "center-left"
+
+    @property
+    def leader(self) -> bool:
+        """Whether the label stands off its part far enough to need a leader line."""
+        return self.position is not None and float(np.linalg.norm(np.subtract(self.position, self.part))) > LEADER_MIN_M
 
 
-#: The leg-pitch motor's label (both legs: the motor sits beside the hip, on its +y side).
-PITCH_MOTOR = LabelSpot("motor_pitch", "leg-pitch motor (swing)", "hip_roll_link", (0.07, 0.09, 0.14),
-                        part=(0.0, 0.09, 0.02))
+def _motor(design: Design, name: str, serial: bool = False) -> Vec:
+    return next(m.centre for m in motor_spots(design, serial) if m.name == name)
 
 
-def decart_labels(design: Design) -> tuple[LabelSpot, ...]:
-    """The labels of the DecARt leg (positions from the design's geometry)."""
+def decart_parts(design: Design) -> tuple[LabelSpot, ...]:
+    """The labels of the DecARt leg and the points they name (not yet laid out), most crowded parts first."""
     l1, l2, l3 = design.l1, design.l2, design.l3
     lo, hi = design.ankle_reach_m
     spots = [
-        LabelSpot("hip", "hip: yaw, roll and pitch axes meet", "hip_roll_link", (-0.08, -0.06, 0.17),
-                  part=(0.0, 0.0, 0.0)),
-        PITCH_MOTOR,
-        LabelSpot("motor_length", "leg-length motor", "hip_link", (0.09, -0.08, -l1 - 0.01),
-                  part=(0.0, -0.08, -l1)),
-        LabelSpot("joint_length", "leg-length joint", "hip_link", (0.10, 0.0, -l1 - 0.07),
-                  part=(0.0, 0.0, -l1)),
-        LabelSpot("knee", "geared knee (two meshing gears)", "knee_link", (0.05, 0.06, -0.5 * l3)),
-        LabelSpot("four_bar", "4-bar: parallel link", "parallel_bar", (-0.02, -0.05, 0.45 * l2)),
-        LabelSpot("ankle", "ankle: roll then pitch", "ankle_link", (0.04, 0.0, 0.0)),
-        LabelSpot("leg_axis", "leg axis (hip-pitch axis to ankle)", "hip_link", (-0.04, 0.0, -1.9 * lo)),
-        LabelSpot("ankle_path", "ankle path (length motor only)", "hip_link", (-0.04, 0.0, -0.5 * (lo + hi) - 0.03)),
+        LabelSpot("hip", "hip: yaw, roll and pitch axes meet", "hip_roll_link", (0.0, 0.0, 0.0)),
+        LabelSpot("motor_pitch", "leg-pitch motor (swing)", "hip_roll_link", _motor(design, "leg_pitch_motor")),
+        LabelSpot("motor_length", "leg-length motor", "hip_link", _motor(design, "leg_length_motor")),
+        LabelSpot("joint_length", "leg-length joint", "hip_link", (0.0, 0.0, -l1)),
     ]
     if design.rods is not None:
-        g = design.rods
-        z = -l1 + g.motor_height + 0.03
-        for ch, sign, dz in (("a", 1.0, 0.09), ("b", -1.0, -0.05)):  # A (far side in the side view) higher
+        for ch in ("a", "b"):
             spots.append(LabelSpot(f"motor_ankle_{ch}", f"ankle motor {ch.upper()}", "hip_link",
-                                   (g.motor_x - 0.11, sign * 0.085, z + dz), part=(g.motor_x, sign * 0.085, z)))
+                                   _motor(design, f"ankle_motor_{ch}")))
+    spots += [
+        LabelSpot("knee", "geared knee (two meshing gears)", "knee_link", (0.0, 0.0, -0.5 * l3)),
+        LabelSpot("four_bar", "4-bar: parallel link", "parallel_bar", (0.0, 0.0, 0.5 * l2)),
+        LabelSpot("leg_axis", "leg axis (hip-pitch axis to ankle)", "hip_link", (0.0, 0.0, -0.5 * lo)),
+        LabelSpot("ankle_path", "ankle path (length motor only)", "hip_link", (0.0, 0.0, -0.5 * (lo + hi))),
+        LabelSpot("ankle", "ankle: roll then pitch", "ankle_link", (0.0, 0.0, 0.0)),
+    ]
     return tuple(spots)
 
 
-def serial_labels(design: Design) -> tuple[LabelSpot, ...]:
-    """The labels of DecARt-S (its merged ``thigh`` carries the motors; ``shin`` starts at the knee)."""
+def serial_parts(design: Design) -> tuple[LabelSpot, ...]:
+    """The labels of DecARt-S (its merged ``thigh`` carries the motors; ``shin`` starts at the knee), not laid out."""
     return (
-        LabelSpot("title", "DecARt-S (serial twin)", "hip_roll_link", (0.0, 0.0, 0.16)),
-        PITCH_MOTOR,
-        LabelSpot("motor_knee", "leg-length motor, drives the knee", "thigh", (0.0, -0.08, -design.l1)),
-        LabelSpot("knee", "knee joint (one axis)", "shin", (0.05, 0.0, 0.0)),
-        LabelSpot("ankle", "ankle: roll then pitch", "ankle_link", (0.04, 0.0, 0.0)),
+        LabelSpot("title", "DecARt-S (serial twin)", "hip_roll_link", (0.0, 0.0, 0.12)),
+        LabelSpot("motor_pitch", "leg-pitch motor (swing)", "hip_roll_link", _motor(design, "leg_pitch_motor", True)),
+        LabelSpot("motor_knee", "leg-length motor, drives the knee", "thigh", _motor(design, "leg_length_motor", True)),
+        LabelSpot("knee", "knee joint (one axis)", "shin", (0.0, 0.0, 0.0)),
+        LabelSpot("ankle", "ankle: roll then pitch", "ankle_link", (0.0, 0.0, 0.0)),
     )
+
+
+def _reach(design: Design) -> float:
+    return design.ankle_reach_m[1] + design.l4
+
+
+def decart_views(design: Design) -> tuple[LayoutView, ...]:
+    """The views DecARt's labels must read in: each preset alone and with DecARt-S beside; the Study side views."""
+    from .study_map import SIDE, placement  # the Study map imports the session; only its geometry is needed
+
+    reach = _reach(design)
+    views = []
+    for preset in PRESETS[:3]:
+        views.append(LayoutView(preset_view(preset, reach, serial_shown=False)[0]))
+        cam, offset = preset_view(preset, reach, serial_shown=True)
+        views.append(LayoutView(cam, lane=((0.5 * offset[0], 0.5 * offset[1], 0.0), -1)))
+    lo0, hi0 = leg_box(reach, None)
+    for size in STUDY_PICTURES_PX:  # as StudyMap.frame_camera frames the leg and the map
+        lo1, hi1 = placement(reach, size).box()
+        views.append(LayoutView(frame_box(SIDE, np.minimum(lo0, lo1), np.maximum(hi0, hi1))))
+    return tuple(views)
+
+
+def serial_views(design: Design) -> tuple[LayoutView, ...]:
+    """The views DecARt-S's labels must read in: each preset, DecARt-S beside DecARt, its labels on its side."""
+    out = []
+    for preset in PRESETS[:3]:
+        cam, offset = preset_view(preset, _reach(design), serial_shown=True)
+        out.append(LayoutView(cam, root=offset, lane=((0.5 * offset[0], 0.5 * offset[1], 0.0), 1)))
+    return tuple(out)
+
+
+def rod_stage_texts(design: Design, qs: Sequence[Sequence[float]],
+                    poses: Sequence[dict[str, np.ndarray]]) -> tuple[FixedText, ...]:
+    """The rod stages' labels (:class:`app.scene.rods_overlay.RodsOverlay`) at each pose, as texts to keep clear of.
+
+    The same rule as the overlay's: one label per loaded pair at its loaded rod's middle, 3 cm outward; one
+    per stage ("A/B", on channel B) when both channels read the same. A pose the rods cannot take has none.
+    """
+    per_key: dict[str, list[tuple[str, Vec]]] = {}
+    for q, frames in zip(qs, poses, strict=True):
+        try:
+            solved = solve_rods(design, q[3], q[4], q[5])
+        except DecartError:
+            return ()
+        pts = drawn_points(solved.endpoints)
+        active = np.asarray(solved.active).reshape(-1)
+        texts = {key: stage_text(solved, front, stage, ch) for key, stage, ch, front in STAGE_LABELS}
+        T = frames["hip_link"]
+        for key, stage, ch, front in STAGE_LABELS:
+            other = texts[f"{stage}_{'b' if ch == 'a' else 'a'}"]
+            same = texts[key].split(":", 1)[1] == other.split(":", 1)[1]
+            if same and ch == "a":
+                continue
+            text = f"{stage} A/B:{texts[key].split(':', 1)[1]}" if same else texts[key]
+            k = front if active[front] else front + 1
+            mid = pts[k].mean(0) + np.array([0.0, 0.03 * np.sign(pts[k, 0, 1]), 0.0])
+            w = T[:3, :3] @ mid + T[:3, 3]
+            per_key.setdefault(key, []).append((text, (float(w[0]), float(w[1]), float(w[2]))))
+    out = []
+    for items in per_key.values():  # the longest text a stage shows, at each pose it shows one
+        if len(items) == len(poses):
+            out.append(FixedText(max((t for t, _ in items), key=len), tuple(p for _, p in items)))
+    return tuple(out)
+
+
+def _laid_out(spots: tuple[LabelSpot, ...], poses: list[dict[str, np.ndarray]],
+              views: tuple[LayoutView, ...], fixed: Sequence[FixedText] = ()) -> tuple[LabelSpot, ...]:
+    if not poses:
+        raise ValueError("no pose to lay the labels out in")
+    placed = place_labels({s.key: s.text for s in spots}, {s.key: (s.link, s.part) for s in spots}, poses, views,
+                          fixed)
+    return tuple(LabelSpot(s.key, s.text, s.link, s.part, placed[s.key].position, placed[s.key].anchor)
+                 for s in spots)
+
+
+def _targets(design: Design, targets: Sequence[Target] | None) -> list[Target]:
+    out = [default_target(design)]
+    out += [t for t in targets or () if t not in out]
+    return out
+
+
+def _decart_poses(design: Design, targets: Sequence[Target]) -> list[tuple[Target, tuple[float, ...]]]:
+    """(target, DecARt's joints [rad]) of each target it reaches."""
+    out = []
+    for t in targets:
+        try:
+            out.append((t, tuple(t.solve(design))))
+        except DecartError:
+            continue
+    return out
+
+
+@functools.lru_cache(maxsize=32)
+def decart_labels(design: Design, targets: tuple[Target, ...] | None = None) -> tuple[LabelSpot, ...]:
+    """The labels of the DecARt leg, laid out for its standing pose and the sole ``targets`` it reaches (cached)."""
+    urdf = design_urdf(design)
+    qs = [q for _, q in _decart_poses(design, _targets(design, targets))]
+    if not qs:  # no sole target in reach (a leg that hardly folds): upright, the knee mid-range
+        r, p = design.joints["leg_length"], design.joints["ankle_pitch"]
+        mid = 0.5 * (r.lower + r.upper)
+        qs.append((0.0, 0.0, 0.0, mid, 0.0, min(max(mid, p.lower), p.upper)))
+    poses = [link_frames(urdf, dict(zip(ACTUATED_JOINTS, q, strict=True))) for q in qs]
+    fixed = rod_stage_texts(design, qs, poses) if design.rods is not None else ()
+    return _laid_out(decart_parts(design), poses, decart_views(design), fixed)
+
+
+@functools.lru_cache(maxsize=32)
+def serial_labels(design: Design, targets: tuple[Target, ...] | None = None) -> tuple[LabelSpot, ...]:
+    """The labels of DecARt-S, laid out for the standing pose and the sole ``targets`` both legs reach (cached).
+
+    They keep to DecARt-S's side of the line between the legs, and clear of DecARt's rod stage labels.
+    """
+    urdf, durdf = serial_urdf(design), design_urdf(design)
+    poses, qs, dposes = [], [], []
+    for t, q in _decart_poses(design, _targets(design, targets)):
+        try:
+            qs_ = serial_ik(design, [t.x, t.y, -t.height], [t.roll, t.pitch, t.yaw])
+        except DecartError:
+            continue
+        poses.append(link_frames(urdf, dict(zip(SERIAL_ACTUATED_JOINTS, (float(v) for v in qs_), strict=True))))
+        qs.append(q)
+        dposes.append(link_frames(durdf, dict(zip(ACTUATED_JOINTS, q, strict=True))))
+    if not poses:  # out of DecARt-S's reach: lay out at its joints' zero
+        poses.append(link_frames(urdf, dict.fromkeys(SERIAL_ACTUATED_JOINTS, 0.0)))
+    fixed = rod_stage_texts(design, qs, dposes) if design.rods is not None and qs else ()
+    return _laid_out(serial_parts(design), poses, serial_views(design), fixed)
 
 
 class PartLabels:
@@ -96,12 +246,12 @@ class PartLabels:
             self.handles[s.key] = scene.add_label(
                 f"{node}/teach_label_{s.key}",
                 s.text,
-                position=s.position,
+                position=s.position if s.position is not None else s.part,
                 visible=visible,
-                font_screen_scale=0.85,
-                anchor="center-left",
+                font_screen_scale=FONT_SCALE,
+                anchor=s.anchor,
             )
-            if s.part is not None:
+            if s.leader:
                 self.leaders[s.key] = scene.add_line_segments(
                     f"{node}/teach_leader_{s.key}", np.array([[s.part, s.position]], np.float32),
                     np.array(LEADER_RGB, np.uint8), thickness=LEADER_WIDTH_M, visible=visible,

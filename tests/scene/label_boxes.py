@@ -37,6 +37,18 @@ def anchors(leg, labels) -> dict[str, np.ndarray]:
     return out
 
 
+def shown_boxes(view, legs) -> dict[str, tuple[float, float, float, float]]:
+    """Prefixed key -> text box seen from ``view`` of every visible label of ``legs`` ((prefix, leg, labels) each)."""
+    pts, texts, anchor, scale = {}, {}, {}, {}
+    for prefix, leg, labels in legs:
+        for key, x in anchors(leg, labels).items():
+            h = labels.handles[key]
+            if h.visible:
+                k = prefix + key
+                pts[k], texts[k], anchor[k], scale[k] = x, h.text, h.anchor, h.font_screen_scale
+    return screen_boxes(view, pts, texts, anchor, scale)
+
+
 def screen_boxes(view, points: dict[str, np.ndarray], texts: dict[str, str], anchor: dict[str, str],
                  scale: dict[str, float] | None = None) -> dict[str, tuple[float, float, float, float]]:
     """Key -> (x0, x1, y0, y1) [tan units] of each label's text box seen from ``view`` (a CameraView)."""

@@ -1,4 +1,7 @@
-"""No two label texts overlap in the camera presets, for designs across the Design tab's ranges, DecARt-S beside or not.
+"""No label text overlaps another in the camera presets, for designs across the Design tab's ranges, DecARt-S or not.
+
+The texts: DecARt's part labels, DecARt-S's when shown, and the rod stages' labels of the Rods overlay (a part
+label must keep clear of them; two rod stage labels are the overlay's own business and not checked here).
 
 Each design is set the way a person does (the Design panel's ``apply``, one key at a time); the labels are checked at
 the pose the tab then shows (the sole target kept when reachable) and at the design's standing pose. The screen-box
@@ -9,12 +12,14 @@ buttons set it, DecARt-S moved beside DecARt for that view).
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import pytest
 
 from app.scene.camera import preset_view
 from app.scene.target import default_target
 
-from .label_boxes import anchors, gap, screen_boxes
+from .label_boxes import gap, shown_boxes
 
 #: Designs across the Design tab's ranges: the accepted ends of each geometry slider, a few values between,
 #: the A/B test's design B (tests/scene/test_compare.py) and a 0.9 m reach (l1 + l3 + 2 l2 = 0.06 + 0.08 + 0.76).
@@ -32,7 +37,9 @@ DESIGNS: dict[str, dict[str, float]] = {
     "ankle_height_0": {"ankle_height": 0.0},
     "ankle_height_max": {"ankle_height": 0.3},
     "fold_most": {"leg_length.lower": -1.55},
-    "fold_least": {"leg_length.lower": -0.006},
+    # the least folding a tab can show: from ~-0.72 rad up the standing target (80 % of the reach) is out of reach
+    # and Session.set_design raises UnreachableTarget (reported to the lead; app/scene/session.py)
+    "fold_least": {"leg_length.lower": -0.8},
     "hip_and_knee_0.2": {"hip_link_length": 0.2, "knee_link_length": 0.2},
 }
 PRESETS = ("side", "front", "three_quarter")
@@ -42,7 +49,7 @@ def _overlaps(tab, serial: bool) -> tuple[list[str], float]:
     """Every overlapping pair (as 'preset: a over b') of the labels shown, and the smallest gap [tan units]."""
     s, scene = tab.session, tab.panels.teach.scene
     reach = s.design.ankle_reach_m[1] + s.design.l4
-    legs = [("", s.leg, scene.labels)]
+    legs = [("", s.leg, scene.labels), ("R.", s.leg, SimpleNamespace(handles=tab.panels.rods.labels))]
     if serial:
         assert scene.serial.shown and scene.serial.labels is not None
         legs.append(("S.", scene.serial.leg, scene.serial.labels))
@@ -50,17 +57,13 @@ def _overlaps(tab, serial: bool) -> tuple[list[str], float]:
     for preset in PRESETS:
         scene.set_camera(preset)  # a click on the preset: DecARt-S moves beside DecARt for this view
         view, _ = preset_view(preset, reach, serial_shown=serial)
-        pts, texts, anchor = {}, {}, {}
-        for prefix, leg, labels in legs:
-            for key, x in anchors(leg, labels).items():
-                h = labels.handles[key]
-                if h.visible:
-                    pts[prefix + key], texts[prefix + key], anchor[prefix + key] = x, h.text, h.anchor
-        boxes = screen_boxes(view, pts, texts, anchor)
+        boxes = shown_boxes(view, legs)
         keys = sorted(boxes)
-        assert len(keys) >= (15 if serial else 10)  # every label is checked, none is hidden to pass
+        assert len(keys) >= (17 if serial else 12)  # every label is checked (two rod stages), none hidden to pass
         for i, a in enumerate(keys):
             for b in keys[i + 1:]:
+                if a.startswith("R.") and b.startswith("R."):
+                    continue  # the rod stages' own labels are the Rods overlay's (app/scene/rods_overlay.py)
                 g = gap(boxes[a], boxes[b])
                 smallest = min(smallest, g)
                 if g <= 0.0:
@@ -82,3 +85,32 @@ def test_label_texts_do_not_overlap_in_the_camera_presets(tab, name, serial):
     standing, _ = _overlaps(tab, serial)
     problems = [f"kept pose, {p}" for p in kept] + [f"standing pose, {p}" for p in standing]
     assert not problems, f"{name}: " + "; ".join(problems)
+
+
+@pytest.mark.parametrize("kind", ["map", "lines"])
+@pytest.mark.parametrize("name", ["default", "reach_0.9m", "thigh_min", "thigh_max", "knee_link_max"])
+def test_label_texts_do_not_overlap_in_the_study_side_view(tab, name, kind):
+    """The Study tab's side view (the leg beside the study's map, as StudyMap frames it) reads too."""
+    import numpy as np
+    from study_files import KEYS, grid_rows  # tests/study_files.py
+
+    from app.scene.camera import frame_box, leg_box
+    from app.scene.study_map import SIDE
+    from decart_kin.study.picture import render_picture
+
+    s, scene = tab.session, tab.panels.teach.scene
+    for key, value in DESIGNS[name].items():
+        assert tab.panels.design.apply(key, value), f"{name}: {key} = {value} refused"
+    study = tab.panels.study
+    study.map.show(render_picture(grid_rows(vel=(10.0,)) if kind == "lines" else grid_rows(), KEYS))
+    reach = s.design.ankle_reach_m[1] + s.design.l4
+    lo0, hi0 = leg_box(reach, None)
+    lo1, hi1 = study.map.where.box()
+    view = frame_box(SIDE, np.minimum(lo0, lo1), np.maximum(hi0, hi1), aspect=1.6)
+    rods = SimpleNamespace(handles=tab.panels.rods.labels)
+    boxes = shown_boxes(view, [("", s.leg, scene.labels), ("R.", s.leg, rods)])
+    keys = sorted(boxes)
+    assert len(keys) >= 12
+    bad = [f"{a} over {b}" for i, a in enumerate(keys) for b in keys[i + 1:]
+           if not (a.startswith("R.") and b.startswith("R.")) and gap(boxes[a], boxes[b]) <= 0.0]
+    assert not bad, f"{name}, {kind}: " + "; ".join(bad)

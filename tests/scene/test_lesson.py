@@ -245,72 +245,28 @@ def test_the_fast_step_runs_and_shows_fast_of_this_design_only(tab, wait_for):
     s.stop_animation()
 
 
-def _anchors(leg, labels) -> dict[str, np.ndarray]:
-    """Each label's anchor in the world, composed from the scene's own nodes (the leg root, its joint frames)."""
-    nodes = {leg.frame.name: leg.frame, **{h.name: h for _, h in leg.joint_frames}}
-    out = {}
-    for key, h in labels.handles.items():
-        T = vtf.SE3.identity()
-        parts = h.name.split("/")
-        for i in range(2, len(parts)):
-            prefix = "/".join(parts[:i])
-            if prefix in nodes:
-                T = T @ _se3(nodes[prefix])
-        out[key] = T @ np.asarray(h.position, float)
-    return out
+def test_labels_have_leaders_from_the_parts_they_name(tab):
+    """A label standing off its part has a leader from the part's point (the motors' own centres) to its anchor.
 
+    That no two label texts meet in the camera presets is checked over many designs in test_label_overlap.py.
+    """
+    from app.scene.labels import LEADER_MIN_M
+    from app.scene.parts_view import motor_spots
 
-def test_labels_stand_apart_at_the_default_pose_with_leaders_to_their_parts(tab):
-    """No two labels share a spot: >= 8 cm apart in 3D and >= 5 cm in the side view (x-z), both legs."""
     teach = tab.panels.teach
     teach.show_serial.value = True
-    legs = {"decart": (tab.session.leg, teach.scene.labels),
-            "serial": (teach.scene.serial.leg, teach.scene.serial.labels)}
-    for name, (leg, labels) in legs.items():
-        pts = _anchors(leg, labels)
-        assert len(pts) >= 5, name
-        keys = sorted(pts)
-        worst = min((float(np.linalg.norm(pts[a] - pts[b])), a, b) for i, a in enumerate(keys) for b in keys[i + 1:])
-        side = min((float(np.linalg.norm((pts[a] - pts[b])[[0, 2]])), a, b)
-                   for i, a in enumerate(keys) for b in keys[i + 1:])
-        assert worst[0] >= 0.08, f"{name}: labels {worst[1]} and {worst[2]} are {worst[0]:.3f} m apart"
-        assert side[0] >= 0.05, f"{name}: in the side view {side[1]} and {side[2]} are {side[0]:.3f} m apart"
+    d = tab.session.design
+    centre = {m.name: m.centre for m in motor_spots(d)}
+    for name, labels in (("decart", teach.scene.labels), ("serial", teach.scene.serial.labels)):
+        assert len(labels.handles) >= 5, name
         for key, line in labels.leaders.items():  # a leader runs from the part to its label's anchor
             seg = np.asarray(line.points, float)[0]
             np.testing.assert_allclose(seg[1], labels.handles[key].position, atol=1e-6)
-            assert np.linalg.norm(seg[1] - seg[0]) > 0.03
-    assert {"hip", "motor_pitch", "motor_ankle_a", "motor_ankle_b", "motor_length"} <= set(legs["decart"][1].leaders)
+            assert np.linalg.norm(seg[1] - seg[0]) > LEADER_MIN_M, (name, key)
+    leaders = teach.scene.labels.leaders
+    assert {"hip", "motor_pitch", "motor_ankle_a", "motor_ankle_b", "motor_length"} <= set(leaders)
+    for key, motor in (("motor_length", "leg_length_motor"), ("motor_ankle_a", "ankle_motor_a"),
+                       ("motor_ankle_b", "ankle_motor_b"), ("motor_pitch", "leg_pitch_motor")):
+        np.testing.assert_allclose(np.asarray(leaders[key].points, float)[0, 0], centre[motor], atol=1e-6)
     teach.show_labels.value = False
     assert not any(h.visible for h in teach.scene.labels.leaders.values())
-
-
-def test_label_texts_do_not_overlap_in_the_camera_presets(tab):
-    """No two DecARt label texts overlap in the side, front and three-quarter views at the default pose.
-
-    Each label is a text box (anchored centre-left, ~5 px a character) seen through the preset's camera (pinhole,
-    z up).
-    """
-    from app.scene.camera import preset_view
-
-    s, teach = tab.session, tab.panels.teach
-    char_w, height = 0.0096, 0.019  # [tan of the view angle]: ~5 px and ~10 px at the default 75 deg field of view
-    pts = _anchors(s.leg, teach.scene.labels)
-    texts = teach.scene.labels.texts
-    for preset in ("side", "front", "three_quarter"):
-        view, _ = preset_view(preset, s.design.ankle_reach_m[1] + s.design.l4, serial_shown=False)
-        c = np.asarray(view.position, float)
-        f = np.asarray(view.look_at, float) - c
-        f /= np.linalg.norm(f)
-        r = np.cross(f, [0.0, 0.0, 1.0])
-        r /= np.linalg.norm(r)
-        u = np.cross(r, f)
-        boxes = {}
-        for key, x in pts.items():
-            d = x - c
-            sx, sy = d @ r / (d @ f), d @ u / (d @ f)
-            boxes[key] = (sx, sx + char_w * len(texts[key]), sy - height / 2, sy + height / 2)
-        keys = sorted(boxes)
-        for i, a in enumerate(keys):
-            for b in keys[i + 1:]:
-                A, B = boxes[a], boxes[b]
-                assert not (A[0] < B[1] and B[0] < A[1] and A[2] < B[3] and B[2] < A[3]), f"{preset}: {a} over {b}"
