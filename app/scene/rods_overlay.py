@@ -174,7 +174,7 @@ class RodsOverlay:
         self.s.set_joints(q, source="joints")
 
     def on_pose(self, u: PoseUpdate) -> None:
-        """Draw the rods at once (end points, colours when the activity changes); the table follows later."""
+        """Draw the rods at once (end points, colours when the activity changes); knee slider and table follow."""
         try:
             solved = solve_rods(self.s.design, u.q[_LENGTH], u.q[_ROLL], u.q[_PITCH])
         except DecartError as exc:
@@ -200,13 +200,7 @@ class RodsOverlay:
         self._active = active
         self.state = solved
         self._stage_labels(solved, pts)
-        if self.knee is not None and u.source != "joints":
-            self._sync = True
-            try:
-                self.knee.value = min(max(u.q[_LENGTH], self.knee.min), self.knee.max)  # type: ignore[misc]  # viser's setter
-            finally:
-                self._sync = False
-        self.s.defer("rods", lambda: self._show(solved))
+        self.s.defer("rods", lambda: self._show(solved, u))
 
     def _stage_labels(self, solved: RodState, pts: np.ndarray) -> None:
         """Per thigh/knee pair a label at its loaded rod's middle: the set and its dead-centre margin.
@@ -238,8 +232,14 @@ class RodsOverlay:
                     h.text = text
             self._label_text[key] = text
 
-    def _show(self, solved: RodState) -> None:
-        """The active set and the table of every rod (text thread)."""
+    def _show(self, solved: RodState, u: PoseUpdate) -> None:
+        """The knee slider's read-out, the active set and the table of every rod (text thread)."""
+        if self.knee is not None and u.source != "joints":
+            self._sync = True
+            try:
+                self.knee.value = min(max(u.q[_LENGTH], self.knee.min), self.knee.max)  # type: ignore[misc]  # viser's setter
+            finally:
+                self._sync = False
         if self.summary is not None:
             self.summary.content = (f"**Active set: {active_set(solved)}** "
                                     f"(residual {float(np.max(solved.residual)):.1e} m)")

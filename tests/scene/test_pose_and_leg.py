@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import viser.transforms as vtf
 
 from decart_kin.kinematics import forward_kinematics, ik_single, rotation_rpy
@@ -122,3 +123,17 @@ def test_joint_mode_puts_the_gizmo_at_the_fk_of_the_pose_and_the_design(tab):
     assert np.linalg.norm(new - old) > 0.01  # the longer thigh moves the sole: a stale FK would show
     assert np.allclose(s.gizmo.position, new, atol=1e-9)
     assert np.allclose([s.reached.x, s.reached.y, -s.reached.height], new, atol=1e-9)
+
+
+def test_rods_knee_slider_reads_the_leg_length_after_a_pose_from_elsewhere(tab):
+    """A pose from the Pose tab's sliders moves the Rods tab's knee slider to the new leg length (text thread)."""
+    s, rods = tab.session, tab.panels.rods
+    for height in (0.45, 0.70):
+        tab.panels.pose.target_sliders["height"].value = height
+        s.flush()  # what the text thread does within 1/20 s
+        assert rods.knee.value == pytest.approx(min(max(s.q[3], rods.knee.min), rods.knee.max), abs=1e-3)
+    q = list(s.q)
+    rods.knee.value = q[3] - 0.2  # the knee slider itself: the pose follows it, and it keeps the typed value
+    s.flush()
+    assert s.q[3] == pytest.approx(q[3] - 0.2, abs=1e-12)
+    assert rods.knee.value == pytest.approx(q[3] - 0.2, abs=1e-12)
