@@ -216,21 +216,26 @@ class RodsOverlay:
             same = texts[key].split(":", 1)[1] == other.split(":", 1)[1]
             text = f"{stage} A/B:{texts[key].split(':', 1)[1]}" if same else texts[key]
             visible = shown and not (same and channel == "a")
+            h = self.labels.get(key)
+            if h is not None and not visible:  # a hidden label is not moved; it catches up when it shows again
+                if h.visible:
+                    h.visible = False
+                continue
             k = front if active[front] else front + 1
             mid = pts[k].mean(0) + np.array([0.0, 0.03 * np.sign(pts[k, 0, 1]), 0.0], np.float32)
-            h = self.labels.get(key)
             if h is None:
                 self.labels[key] = self.s.scene.add_label(
                     f"{self.s.leg.node('hip_link')}/rods_label_{key}", text,
                     position=(float(mid[0]), float(mid[1]), float(mid[2])),
                     visible=visible, font_screen_scale=0.75, anchor="center-left")
+                self._label_text[key] = text
             else:
                 h.position = (float(mid[0]), float(mid[1]), float(mid[2]))
-                if h.visible != visible:
-                    h.visible = visible
                 if self._label_text.get(key) != text:
                     h.text = text
-            self._label_text[key] = text
+                    self._label_text[key] = text
+                if not h.visible:
+                    h.visible = True
 
     def _show(self, solved: RodState, u: PoseUpdate) -> None:
         """The knee slider's read-out, the active set and the table of every rod (text thread)."""

@@ -137,3 +137,37 @@ def test_rods_knee_slider_reads_the_leg_length_after_a_pose_from_elsewhere(tab):
     s.flush()
     assert s.q[3] == pytest.approx(q[3] - 0.2, abs=1e-12)
     assert rods.knee.value == pytest.approx(q[3] - 0.2, abs=1e-12)
+
+
+def test_rod_stage_labels_show_the_loaded_rod_and_catch_up_when_they_show_again(tab):
+    """Rod stage labels: one per stage without ankle roll, one per channel with it, always up to date.
+
+    Without roll channel B's label reads for both; with roll each channel has its own, placed at its
+    loaded rod's middle and reading its own margin, also after poses spent hidden.
+    """
+    from app.scene.rods_overlay import STAGE_LABELS, stage_text
+
+    s, rods = tab.session, tab.panels.rods
+
+    def check() -> int:
+        shown = 0
+        pts = np.asarray(rods.segments.points)
+        for key, _stage, channel, front in STAGE_LABELS:
+            h = rods.labels[key]
+            if not h.visible:
+                continue
+            shown += 1
+            k = front if np.asarray(rods.state.active).reshape(-1)[front] else front + 1
+            np.testing.assert_allclose(h.position[[0, 2]], pts[k].mean(0)[[0, 2]], atol=1e-6)
+            want = stage_text(rods.state, front, _stage, channel)
+            assert h.text.split(":", 1)[1] == want.split(":", 1)[1]
+        return shown
+
+    q = np.array([0.0, 0.0, 0.1, -1.2, 0.0, 0.2])
+    for j3 in (-1.2, -0.6, -1.6):  # no roll: the A labels hide while the leg moves
+        q[3] = j3
+        s.set_joints(q)
+        assert check() == 2
+    q[4] = 0.15  # roll: channels differ, all four show, where their rods are now
+    s.set_joints(q)
+    assert check() == 4
