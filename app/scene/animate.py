@@ -16,8 +16,14 @@ class Animator:
     (the session does, with a generation number).
     """
 
-    def __init__(self) -> None:
-        """An idle animator."""
+    def __init__(
+        self,
+        clock: Callable[[], float] = time.perf_counter,
+        wait: Callable[[threading.Event, float], object] = threading.Event.wait,
+    ) -> None:
+        """An idle animator; ``clock`` [s] and ``wait(stop, seconds)`` are the real ones unless a test fakes them."""
+        self._clock = clock
+        self._wait = wait
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._lock = threading.Lock()
@@ -33,16 +39,24 @@ class Animator:
         stop = threading.Event()
 
         def run() -> None:
-            t0 = time.perf_counter()
+            clock, wait = self._clock, self._wait
+            t0 = clock()
+            tick = t0
             finished = True
             while not stop.is_set():
-                t = time.perf_counter() - t0
+                t = clock() - t0
                 if t > duration_s:
                     break
                 if frame(min(t, duration_s)) is False:
                     finished = False
                     break
-                stop.wait(1.0 / fps)
+                # frames on a fixed clock (a frame's own time is not added to the period); when a frame
+                # overran its tick, the next one waits a whole period rather than bursting to catch up
+                tick += 1.0 / fps
+                now = clock()
+                if tick < now:
+                    tick = now + 1.0 / fps
+                wait(stop, tick - now)
             if stop.is_set():
                 finished = False
             if done is not None:
