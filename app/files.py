@@ -4,9 +4,13 @@ from __future__ import annotations
 
 from typing import Literal
 
-from decart_kin.design import Design
+from decart_kin.design import Design, dumps
+from decart_kin.mjcf import mjcf_bytes
+from decart_kin.models import design_urdf_bytes
+from decart_kin.serial import serial_urdf_bytes
 
-FileKind = Literal["urdf", "serial", "mjcf", "design"]
+#: What can be downloaded: DecARt's URDF, DecARt-S's URDF, DecARt's or DecARt-S's MJCF, the design file.
+FileKind = Literal["urdf", "serial", "mjcf", "serial_mjcf", "design"]
 
 
 def safe_stem(name: str) -> str:
@@ -18,4 +22,19 @@ def file_name(design: Design, kind: FileKind) -> str:
     """E.g. ``decart_default_3f2a9c1e.urdf``, ``…_s_3f2a9c1e.urdf`` (DecARt-S), ``….xml`` (MJCF), ``….toml``."""
     stem, tag = safe_stem(design.name), design.digest()[:8]
     return {"urdf": f"{stem}_{tag}.urdf", "serial": f"{stem}_s_{tag}.urdf", "mjcf": f"{stem}_{tag}.xml",
-            "design": f"{stem}_{tag}.toml"}[kind]
+            "serial_mjcf": f"{stem}_s_{tag}.xml", "design": f"{stem}_{tag}.toml"}[kind]
+
+
+def model_file(design: Design, kind: FileKind) -> tuple[str, bytes]:
+    """(file name, bytes) of ``design`` as ``kind``: what the Export tab and ``GET /api/model`` send."""
+    if kind == "urdf":
+        data = design_urdf_bytes(design)
+    elif kind == "serial":
+        data = serial_urdf_bytes(design)
+    elif kind == "mjcf":
+        data = mjcf_bytes(design, "decart")
+    elif kind == "serial_mjcf":
+        data = mjcf_bytes(design, "serial")
+    else:
+        data = dumps(design).encode()
+    return file_name(design, kind), data

@@ -53,3 +53,14 @@ def test_export_tab_offers_the_mjcf_of_its_design():
     name, data = panel.files("mjcf")
     assert name.endswith(".xml") and data == mjcf_bytes(design)
     assert design_from_mjcf(data) == design
+
+
+@pytest.mark.parametrize(("fmt", "serial", "suffix"), [("mjcf", False, ".xml"), ("mjcf", True, ".xml"),
+                                                       ("urdf", False, ".urdf"), ("urdf", True, ".urdf")])
+def test_download_names_are_the_export_tabs(client, fmt, serial, suffix):
+    """The attachment is named as the Export tab names the same file: design name, ``_s`` for DecARt-S, digest."""
+    digest = client.get("/api/design").json()["digest"][:8]
+    r = client.get("/api/model", params={"format": fmt, "serial": str(serial).lower()})
+    assert r.status_code == 200
+    name = r.headers["content-disposition"].split('filename="', 1)[1].rstrip('"')
+    assert name.endswith(f"{'_s' if serial else ''}_{digest}{suffix}")

@@ -8,11 +8,7 @@ from typing import Annotated
 from fastapi import APIRouter, Query
 from fastapi.responses import Response
 
-from decart_kin.mjcf import mjcf_bytes
-from decart_kin.models import design_urdf_bytes
-from decart_kin.serial import serial_urdf_bytes
-
-from ..files import safe_stem
+from ..files import FileKind, model_file
 from .deps import State
 
 router = APIRouter(tags=["model"])
@@ -47,10 +43,7 @@ def get_model(
     serial: Annotated[bool, Query(description="DecARt-S (the serial twin) instead of DecARt")] = False,
 ) -> Response:
     """The current design as ``format`` (an unknown format is a 422 naming the valid ones)."""
-    design = state.design
-    if format is ModelFormat.mjcf:
-        data, ext = mjcf_bytes(design, "serial" if serial else "decart"), "xml"
-    else:
-        data, ext = (serial_urdf_bytes(design) if serial else design_urdf_bytes(design)), "urdf"
-    name = f"{safe_stem(design.name)}{'_s' if serial else ''}_{design.digest()[:8]}.{ext}"
+    kind: FileKind = ("serial_mjcf" if serial else "mjcf") if format is ModelFormat.mjcf else (
+        "serial" if serial else "urdf")
+    name, data = model_file(state.design, kind)
     return Response(data, media_type=MEDIA_TYPE, headers={"Content-Disposition": f'attachment; filename="{name}"'})

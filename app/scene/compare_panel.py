@@ -13,12 +13,11 @@ import functools
 from typing import Any
 
 from decart_kin.conventions import ACTUATED_JOINTS
-from decart_kin.design import Design, dumps
+from decart_kin.design import Design
 from decart_kin.errors import DecartError, UnreachableTarget
 from decart_kin.fast import FastResult
-from decart_kin.models import design_urdf_bytes
 
-from ..files import FileKind, file_name
+from ..files import FileKind, model_file
 from ..jobs import FastJobResult, fast_job
 from .compare import DesignFigures, ab_table, figures
 from .downloads import send_download
@@ -134,8 +133,7 @@ class ComparePanel:
         """(file name, bytes) of A as ``kind`` ("design" or "urdf")."""
         if self.a is None:
             raise DecartError("nothing pinned as A yet")
-        data = dumps(self.a).encode() if kind == "design" else design_urdf_bytes(self.a)
-        return file_name(self.a, kind), data
+        return model_file(self.a, kind)
 
     def _send(self, event: Any, kind: FileKind) -> None:
         sent = send_download(event, kind, self.files, self.message)

@@ -4,12 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from decart_kin.design import dumps
-from decart_kin.mjcf import mjcf_bytes
-from decart_kin.models import design_urdf_bytes
-from decart_kin.serial import serial_urdf_bytes
-
-from ..files import FileKind, file_name
+from ..files import FileKind, model_file
 from .downloads import send_download
 from .session import Session
 
@@ -37,16 +32,7 @@ class ExportPanel:
 
     def files(self, kind: FileKind) -> tuple[str, bytes]:
         """(file name, bytes) of this tab's design as ``kind``."""
-        d = self.s.design
-        if kind == "urdf":
-            data = design_urdf_bytes(d)
-        elif kind == "serial":
-            data = serial_urdf_bytes(d)
-        elif kind == "mjcf":
-            data = mjcf_bytes(d)
-        else:
-            data = dumps(d).encode()
-        return file_name(d, kind), data
+        return model_file(self.s.design, kind)
 
     def _send(self, event: Any, kind: FileKind) -> None:
         sent = send_download(event, kind, self.files, self.message)
