@@ -154,7 +154,7 @@ def _frame_limits() -> tuple[float, float, float, float]:
 
 def place_labels(texts: Mapping[str, str], parts: Mapping[str, tuple[str, Vec]],
                  poses: Sequence[Mapping[str, np.ndarray]], views: Sequence[LayoutView],
-                 fixed: Sequence[FixedText] = ()) -> dict[str, Placed]:
+                 fixed: Sequence[FixedText] = (), hard_poses: int | None = None) -> dict[str, Placed]:
     """Place every label (in the order of ``texts``) so no two text boxes come within :data:`PAD` in any view.
 
     Args:
@@ -164,6 +164,8 @@ def place_labels(texts: Mapping[str, str], parts: Mapping[str, tuple[str, Vec]],
             the pose the offsets are chosen in.
         views: the cameras (:class:`LayoutView`).
         fixed: other texts of the scene the labels keep clear of.
+        hard_poses: how many of the first ``poses`` the texts must be clear in (default: all); in the
+            others a clear place is preferred, one that overlaps there less next.
 
     Returns:
         key -> :class:`Placed`. A label with no clear candidate gets the one that overlaps least.
@@ -201,11 +203,13 @@ def place_labels(texts: Mapping[str, str], parts: Mapping[str, tuple[str, Vec]],
         cw = np.array(cands)  # (n, 3) world, first pose
         local = (cw - p0[:3, 3]) @ p0[:3, :3]  # in the link frame
         left_end = np.array([a == "center-left" for a in anchors])
-        worst_gap = np.full(len(cw), np.inf)
+        worst_gap = np.full(len(cw), np.inf)  # in the hard poses
+        soft = np.zeros(len(cw), int)  # (pose, view)s of the other poses where the text meets another
         bad = np.zeros(len(cw), int)  # views where the text leaves the free part of the window
         crossing = np.zeros(len(cw), bool)  # ... or crosses to the other leg's side
         i = 0
-        for pose in poses:
+        n_hard = len(poses) if hard_poses is None else hard_poses
+        for n, pose in enumerate(poses):
             T = pose[link]
             w = local @ T[:3, :3].T + T[:3, 3]
             for v, pr in zip(views, proj, strict=True):
@@ -221,10 +225,13 @@ def place_labels(texts: Mapping[str, str], parts: Mapping[str, tuple[str, Vec]],
                     B = np.array(placed[i])  # (m, 4)
                     g = np.maximum.reduce([B[None, :, 0] - x1[:, None], x0[:, None] - B[None, :, 1],
                                            B[None, :, 2] - y1[:, None], y0[:, None] - B[None, :, 3]])
-                    worst_gap = np.minimum(worst_gap, g.min(axis=1))
+                    if n < n_hard:
+                        worst_gap = np.minimum(worst_gap, g.min(axis=1))
+                    else:
+                        soft += g.min(axis=1) < PAD
                 i += 1
         clear = (worst_gap >= PAD) & ~crossing
-        order = np.lexsort((np.array(costs), -np.minimum(worst_gap, PAD), bad + 100 * ~clear))
+        order = np.lexsort((np.array(costs), -np.minimum(worst_gap, PAD), bad + 10 * soft + 1000 * ~clear))
         best = int(order[0])
         out[key] = Placed(tuple(float(c) for c in local[best]), anchors[best])  # type: ignore[arg-type]
         # its boxes join the placed ones

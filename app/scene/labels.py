@@ -26,6 +26,7 @@ from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.design import Design
 from decart_kin.errors import DecartError
 from decart_kin.models import design_urdf, serial_urdf
+from decart_kin.poses import named_poses
 from decart_kin.rods import solve_rods
 from decart_kin.serial import SERIAL_ACTUATED_JOINTS
 from decart_kin.serial_kinematics import serial_ik
@@ -42,6 +43,10 @@ LEADER_RGB = (90, 90, 90)
 LEADER_WIDTH_M = 0.002
 #: A label whose anchor is nearer its part than this [m] has no leader line.
 LEADER_MIN_M = 0.03
+#: The named poses (:func:`decart_kin.poses.named_poses`) DecARt's labels are also laid out in, after the
+#: standing and the kept pose (which must read; these as well as they can): the knee's sweep the lesson's
+#: length-only step plays.
+SWEEP_POSES = ("stretched", "half_sitting", "crouched")
 #: The Study tab's pictures [px] the layout allows for: the ratio map and the FAST lines
 #: (:func:`decart_kin.study.picture.render_picture`: 6.4 x 4.8 and 7.6 x 4.4 in at 120 dpi).
 STUDY_PICTURES_PX = ((768, 576), (912, 528))
@@ -172,11 +177,12 @@ def rod_stage_texts(design: Design, qs: Sequence[Sequence[float]],
 
 
 def _laid_out(spots: tuple[LabelSpot, ...], poses: list[dict[str, np.ndarray]],
-              views: tuple[LayoutView, ...], fixed: Sequence[FixedText] = ()) -> tuple[LabelSpot, ...]:
+              views: tuple[LayoutView, ...], fixed: Sequence[FixedText] = (),
+              hard_poses: int | None = None) -> tuple[LabelSpot, ...]:
     if not poses:
         raise ValueError("no pose to lay the labels out in")
     placed = place_labels({s.key: s.text for s in spots}, {s.key: (s.link, s.part) for s in spots}, poses, views,
-                          fixed)
+                          fixed, hard_poses)
     return tuple(LabelSpot(s.key, s.text, s.link, s.part, placed[s.key].position, placed[s.key].anchor)
                  for s in spots)
 
@@ -203,13 +209,11 @@ def decart_labels(design: Design, targets: tuple[Target, ...] | None = None) -> 
     """The labels of the DecARt leg, laid out for its standing pose and the sole ``targets`` it reaches (cached)."""
     urdf = design_urdf(design)
     qs = [q for _, q in _decart_poses(design, _targets(design, targets))]
-    if not qs:  # no sole target in reach (a leg that hardly folds): upright, the knee mid-range
-        r, p = design.joints["leg_length"], design.joints["ankle_pitch"]
-        mid = 0.5 * (r.lower + r.upper)
-        qs.append((0.0, 0.0, 0.0, mid, 0.0, min(max(mid, p.lower), p.upper)))
+    hard = len(qs)  # clear at the standing and the kept pose; as clear as can be over the knee's sweep
+    qs += [tuple(p.joints) for p in named_poses(design) if p.name in SWEEP_POSES]
     poses = [link_frames(urdf, dict(zip(ACTUATED_JOINTS, q, strict=True))) for q in qs]
     fixed = rod_stage_texts(design, qs, poses) if design.rods is not None else ()
-    return _laid_out(decart_parts(design), poses, decart_views(design), fixed)
+    return _laid_out(decart_parts(design), poses, decart_views(design), fixed, hard or None)
 
 
 @functools.lru_cache(maxsize=32)

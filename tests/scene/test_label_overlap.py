@@ -114,3 +114,22 @@ def test_label_texts_do_not_overlap_in_the_study_side_view(tab, name, kind):
     bad = [f"{a} over {b}" for i, a in enumerate(keys) for b in keys[i + 1:]
            if not (a.startswith("R.") and b.startswith("R.")) and gap(boxes[a], boxes[b]) <= 0.0]
     assert not bad, f"{name}, {kind}: " + "; ".join(bad)
+
+
+@pytest.mark.parametrize("name", ["default", "ab_design_b", "reach_0.9m", "thigh_max"])
+def test_label_texts_do_not_overlap_over_the_knee_sweep(tab, name):
+    """The length-only step sweeps the knee: at the stretched, half-sitting and crouched poses the texts read too.
+
+    (For these designs; the layout prefers such places for every design, see app/scene/labels.SWEEP_POSES.)
+    """
+    from decart_kin.poses import named_poses
+
+    s = tab.session
+    for key, value in DESIGNS[name].items():
+        assert tab.panels.design.apply(key, value), f"{name}: {key} = {value} refused"
+    problems = []
+    for pose in named_poses(s.design):
+        if pose.name in ("stretched", "half_sitting", "crouched"):
+            s.set_joints(pose.joints)
+            problems += [f"{pose.name}, {p}" for p in _overlaps(tab, serial=False)[0]]
+    assert not problems, f"{name}: " + "; ".join(problems)
