@@ -2,8 +2,8 @@
 
 DecARt-S stands at :func:`app.scene.camera.serial_offset` of the current camera preset
 (same depth as DecARt, same scale). It follows DecARt's sole by its own closed-form IK
-(:func:`decart_kin.serial_kinematics.serial_ik`) unless an animation drives it with its
-own joints. Its labels, motor colours and knee path hang under its own nodes, so they
+(:func:`decart_kin.serial_kinematics.serial_ik_one`, one target in plain floats) unless an
+animation drives it with its own joints. Its labels, motor colours and knee path hang under its own nodes, so they
 move with it.
 """
 
@@ -16,7 +16,7 @@ import viser
 
 from decart_kin.errors import DecartError, UnreachableTarget
 from decart_kin.serial import SERIAL_ACTUATED_JOINTS
-from decart_kin.serial_kinematics import serial_geometry, serial_ik
+from decart_kin.serial_kinematics import serial_geometry, serial_ik_one
 
 from .axis_view import serial_knee_path
 from .labels import PartLabels, serial_labels
@@ -108,7 +108,7 @@ class SerialView:
             return
         r = u.reached
         try:
-            q = serial_ik(self.s.design, [r.x, r.y, -r.height], [r.roll, r.pitch, r.yaw])
+            q = serial_ik_one(self.s.design, [r.x, r.y, -r.height], [r.roll, r.pitch, r.yaw])
         except UnreachableTarget as exc:
             self.message = f"DecARt-S stays where it was: {exc}"
             return
