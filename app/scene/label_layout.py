@@ -44,6 +44,8 @@ ASPECT = 1.6
 #: Candidate rows above and below the part, and stand-offs [characters] beside it.
 ROWS = 14
 STANDOFFS = (3.0, 7.0, 12.0, 18.0)
+#: Candidates scored at a time, nearest first (the search stops at the first chunk with a clear place).
+CHUNK = 64
 
 
 @dataclass(frozen=True)
@@ -118,31 +120,66 @@ def link_frames(urdf: yourdfpy.URDF, values: Mapping[str, float]) -> dict[str, n
     return frames
 
 
-class _Projector:
-    """Screen coordinates [tan units] of world points for one camera (pinhole, z up)."""
+class _Cameras:
+    """Screen coordinates [tan units] of points in every view at once (pinhole cameras, z up)."""
 
-    def __init__(self, cam: CameraView):
-        self.c = np.asarray(cam.position, float)
-        self.f = cam.direction
-        self.r = right_of(self.f)
+    def __init__(self, views: Sequence[LayoutView]):
+        cams = [v.camera for v in views]
+        self.c = np.array([c.position for c in cams], float) - np.array([v.root for v in views], float)  # (V, 3)
+        self.f = np.array([c.direction for c in cams])
+        self.r = np.array([right_of(f) for f in self.f])
         self.u = np.cross(self.r, self.f)
-        self.distance = float(np.linalg.norm(np.subtract(cam.look_at, cam.position)))
+        self.distance = np.linalg.norm(np.array([c.look_at for c in cams]) - np.array([c.position for c in cams]),
+                                       axis=1)
 
-    def __call__(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        d = p - self.c
-        depth = d @ self.f
-        return (d @ self.r) / depth, (d @ self.u) / depth
+    def project(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(sx, sy), each (P, V, n), of points ``w`` (P, n, 3) in the leg's root frame, in each view."""
+        d = w[:, None, :, :] - self.c[None, :, None, :]  # (P, V, n, 3)
+        depth = np.einsum("pvnk,vk->pvn", d, self.f)
+        return np.einsum("pvnk,vk->pvn", d, self.r) / depth, np.einsum("pvnk,vk->pvn", d, self.u) / depth
 
 
-def _boxes(pr: _Projector, w: np.ndarray, width: float, left_end: np.ndarray | bool,
+def _boxes(sx: np.ndarray, sy: np.ndarray, width: float, left_end: np.ndarray | bool,
            scale: float = 1.0) -> np.ndarray:
-    """(n, 4) text boxes (x0, x1, y0, y1) [tan units] anchored at world points ``w`` (n, 3), ``width`` wide.
+    """Text boxes (..., 4) = (x0, x1, y0, y1) [tan units] anchored at screen points (sx, sy), ``width`` wide.
 
     ``left_end``: the anchor is the text's left end (else its right end); ``scale``: font size over the labels'.
     """
-    sx, sy = pr(w)
     x0 = np.where(left_end, sx, sx - width)
-    return np.column_stack([x0, x0 + width, sy - 0.5 * scale * LINE_H, sy + 0.5 * scale * LINE_H])
+    return np.stack([x0, x0 + width, sy - 0.5 * scale * LINE_H, sy + 0.5 * scale * LINE_H], axis=-1)
+
+
+def _score(local: np.ndarray, left_end: np.ndarray, width: float, T: np.ndarray, cams: _Cameras,
+           roots: np.ndarray, lanes: list[tuple[int, np.ndarray, int]], Q: np.ndarray | None,
+           n_hard: int) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray]:
+    """Rank candidate anchors ``local`` (n, 3) of a link posed at ``T`` (P, 4, 4): ((primary, gap) keys, boxes).
+
+    primary: 1000 if the text meets a placed one (``Q``, (P, V, m, 4)) in a hard pose or crosses to the
+    other leg's side, plus 10 per (pose, view) of the other poses where it meets one, plus 1 per view
+    where it leaves the free part of the window (0: a place clear everywhere). gap: minus the clearance
+    (up to :data:`PAD`) in the hard poses. boxes: (P, V, n, 4).
+    """
+    fx0, fx1, fy0, fy1 = _frame_limits()
+    w = np.einsum("pij,nj->pni", T[:, :3, :3], local) + T[:, None, :3, 3]  # (P, n, 3)
+    sx, sy = cams.project(w)  # (P, V, n)
+    B = _boxes(sx, sy, width, left_end)  # (P, V, n, 4)
+    inside = (B[..., 0] >= fx0) & (B[..., 1] <= fx1) & (B[..., 2] >= fy0) & (B[..., 3] <= fy1)
+    bad = (~inside).sum(axis=(0, 1))
+    crossing = np.zeros(len(local), bool)
+    for i, point, keep in lanes:
+        lw = np.concatenate([np.broadcast_to(point[:2] - roots[i, :2], w.shape[:2] + (2,)), w[..., 2:]], axis=-1)
+        lx = cams.project(lw)[0][:, i]  # (P, n): the line between the legs at each candidate's height
+        crossing |= np.any((B[:, i, :, 1] > lx - 0.5 * PAD) if keep < 0 else (B[:, i, :, 0] < lx + 0.5 * PAD), axis=0)
+    worst_gap, soft = np.full(len(local), np.inf), np.zeros(len(local), int)
+    if Q is not None:
+        g = np.maximum.reduce([Q[:, :, None, :, 0] - B[..., 1, None], B[..., 0, None] - Q[:, :, None, :, 1],
+                               Q[:, :, None, :, 2] - B[..., 3, None], B[..., 2, None] - Q[:, :, None, :, 3]])
+        g = g.min(axis=3)  # (P, V, n): the clearance to the nearest placed text
+        if n_hard:
+            worst_gap = g[:n_hard].min(axis=(0, 1))
+        soft = (g[n_hard:] < PAD).sum(axis=(0, 1))
+    clear = (worst_gap >= PAD) & ~crossing
+    return (bad + 10 * soft + 1000 * ~clear, -np.minimum(worst_gap, PAD)), B
 
 
 def _frame_limits() -> tuple[float, float, float, float]:
@@ -170,21 +207,23 @@ def place_labels(texts: Mapping[str, str], parts: Mapping[str, tuple[str, Vec]],
     Returns:
         key -> :class:`Placed`. A label with no clear candidate gets the one that overlaps least.
     """
-    proj = [_Projector(v.camera) for v in views]
-    scale = float(np.mean([p.distance for p in proj]))  # metres per tan unit at the leg
-    right = np.sum([right_of(v.camera.direction) for v in views], axis=0)
+    cams = _Cameras(views)
+    scale = float(np.mean(cams.distance))  # metres per tan unit at the leg
+    right = np.sum(cams.r, axis=0)
     right = right / max(float(np.linalg.norm(right)), 1e-9)  # screen-right in every view
-    pitch = 0.5 * (LINE_H + PAD) * max(p.distance for p in proj)  # half a text line at the farthest camera
-    fx0, fx1, fy0, fy1 = _frame_limits()
-    n_pv = len(poses) * len(views)
-    placed: list[list[np.ndarray]] = [[] for _ in range(n_pv)]
-    for ft in fixed:
+    pitch = 0.5 * (LINE_H + PAD) * float(np.max(cams.distance))  # half a text line at the farthest camera
+    n_hard = len(poses) if hard_poses is None else hard_poses
+    roots = np.array([v.root for v in views], float)
+    # the other leg's side: x of the line between the legs at each candidate's height is found per view
+    lanes = [(i, np.asarray(v.lane[0], float), v.lane[1]) for i, v in enumerate(views) if v.lane is not None]
+    placed: list[np.ndarray] = []  # each (P, V, 4)
+    for ft in fixed:  # world points: seen from each camera as they are (not from the leg's root)
         k = ft.font_scale / FONT_SCALE
-        i = 0
-        for point in ft.points:
-            for pr in proj:
-                placed[i].append(_boxes(pr, np.asarray(point, float)[None, :], k * CHAR_W * len(ft.text), True, k)[0])
-                i += 1
+        w = np.asarray(ft.points, float)[:, None, :] - roots[None, :, :]  # (P, V, 3) as if in each leg's frame
+        sx, sy = cams.project(w.reshape(len(poses) * len(views), 1, 3))
+        sx = sx.reshape(len(poses), len(views), len(views))[:, np.arange(len(views)), np.arange(len(views))]
+        sy = sy.reshape(len(poses), len(views), len(views))[:, np.arange(len(views)), np.arange(len(views))]
+        placed.append(_boxes(sx, sy, k * CHAR_W * len(ft.text), True, k))
     out: dict[str, Placed] = {}
     z = np.array([0.0, 0.0, 1.0])
     for key, text in texts.items():
@@ -194,52 +233,30 @@ def place_labels(texts: Mapping[str, str], parts: Mapping[str, tuple[str, Vec]],
         width = CHAR_W * len(text)
         cands, anchors, costs = [], [], []
         for side, anchor in ((1.0, "center-left"), (-1.0, "center-right")):
-            for k, standoff in enumerate(STANDOFFS):
+            for n, standoff in enumerate(STANDOFFS):
                 h = side * standoff * CHAR_W * scale * right
                 for row in range(-ROWS, ROWS + 1):
                     cands.append(world0 + h + row * pitch * z)
                     anchors.append(anchor)
-                    costs.append(abs(row) + 2.5 * k + (0.8 if side < 0 else 0.0))
-        cw = np.array(cands)  # (n, 3) world, first pose
+                    costs.append(abs(row) + 2.5 * n + (0.8 if side < 0 else 0.0))
+        by_cost = np.argsort(np.array(costs), kind="stable")  # nearest first
+        cw = np.array(cands)[by_cost]  # (n, 3) world, first pose
+        anchors = [anchors[i] for i in by_cost]
         local = (cw - p0[:3, 3]) @ p0[:3, :3]  # in the link frame
         left_end = np.array([a == "center-left" for a in anchors])
-        worst_gap = np.full(len(cw), np.inf)  # in the hard poses
-        soft = np.zeros(len(cw), int)  # (pose, view)s of the other poses where the text meets another
-        bad = np.zeros(len(cw), int)  # views where the text leaves the free part of the window
-        crossing = np.zeros(len(cw), bool)  # ... or crosses to the other leg's side
-        i = 0
-        n_hard = len(poses) if hard_poses is None else hard_poses
-        for n, pose in enumerate(poses):
-            T = pose[link]
-            w = local @ T[:3, :3].T + T[:3, 3]
-            for v, pr in zip(views, proj, strict=True):
-                x0, x1, y0, y1 = _boxes(pr, w + np.asarray(v.root), width, left_end).T
-                inside = (x0 >= fx0) & (x1 <= fx1) & (y0 >= fy0) & (y1 <= fy1)
-                bad += ~inside
-                if v.lane is not None:
-                    point, keep = v.lane
-                    lx, _ = pr(np.column_stack([np.full(len(w), point[0]), np.full(len(w), point[1]),
-                                                w[:, 2] + v.root[2]]))
-                    crossing |= (x1 > lx - 0.5 * PAD) if keep < 0 else (x0 < lx + 0.5 * PAD)
-                if placed[i]:
-                    B = np.array(placed[i])  # (m, 4)
-                    g = np.maximum.reduce([B[None, :, 0] - x1[:, None], x0[:, None] - B[None, :, 1],
-                                           B[None, :, 2] - y1[:, None], y0[:, None] - B[None, :, 3]])
-                    if n < n_hard:
-                        worst_gap = np.minimum(worst_gap, g.min(axis=1))
-                    else:
-                        soft += g.min(axis=1) < PAD
-                i += 1
-        clear = (worst_gap >= PAD) & ~crossing
-        order = np.lexsort((np.array(costs), -np.minimum(worst_gap, PAD), bad + 10 * soft + 1000 * ~clear))
-        best = int(order[0])
+        T = np.array([pose[link] for pose in poses])  # (P, 4, 4)
+        Q = np.stack(placed, axis=2) if placed else None  # (P, V, m, 4)
+        keys, boxes = [], []
+        for lo in range(0, len(cw), CHUNK):  # nearest first; stop at the first chunk with a place clear everywhere
+            key_c, box_c = _score(local[lo:lo + CHUNK], left_end[lo:lo + CHUNK], width, T, cams, roots, lanes, Q,
+                                  n_hard)
+            keys.append(key_c)
+            boxes.append(box_c)
+            if np.any(key_c[0] == 0):
+                break
+        primary, gap_key = np.concatenate([k[0] for k in keys]), np.concatenate([k[1] for k in keys])
+        best = int(np.lexsort((np.arange(len(primary)), gap_key, primary))[0])
+        B = np.concatenate(boxes, axis=2)
         out[key] = Placed(tuple(float(c) for c in local[best]), anchors[best])  # type: ignore[arg-type]
-        # its boxes join the placed ones
-        i = 0
-        for pose in poses:
-            T = pose[link]
-            w = T[:3, :3] @ local[best] + T[:3, 3]
-            for v, pr in zip(views, proj, strict=True):
-                placed[i].append(_boxes(pr, (w + np.asarray(v.root))[None, :], width, bool(left_end[best]))[0])
-                i += 1
+        placed.append(B[:, :, best, :])  # its boxes join the placed ones
     return out
