@@ -12,10 +12,15 @@ re-poses through yourdfpy's scene graph and re-sends every joint frame, as
 
 from __future__ import annotations
 
+import hashlib
+import io
+import threading
+from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import trimesh
 import viser
 import viser.transforms as vtf
 import yourdfpy
@@ -23,6 +28,48 @@ import yourdfpy
 from .quaternions import Quat, turned_wxyz
 from .theme import RGB
 from .urdf_scene import node_path
+
+GLB_CACHE_SIZE = 256  #: link meshes whose GLB export is kept (a design change mostly redraws the same meshes)
+_glb_cache: OrderedDict[bytes, bytes] = OrderedDict()
+_glb_lock = threading.Lock()
+
+
+def glb_bytes(mesh: trimesh.Trimesh) -> bytes:
+    """The GLB export of ``mesh`` (what ``add_mesh_trimesh`` sends), cached by the mesh's content.
+
+    The key hashes the vertices, the faces and the colours; a design change that leaves a
+    link's shape and colour as they were (a mass, a motor, most lengths for most links)
+    reuses the export instead of running trimesh's GLB writer again.
+    """
+    h = hashlib.blake2b(digest_size=20)
+    visual = mesh.visual
+    for part in (mesh.vertices, mesh.faces):
+        h.update(np.ascontiguousarray(part).tobytes())
+    h.update(str(visual.kind).encode())
+    if visual.kind == "vertex":
+        h.update(np.ascontiguousarray(visual.vertex_colors).tobytes())
+    elif visual.kind == "face":
+        h.update(np.ascontiguousarray(visual.face_colors).tobytes())
+    elif visual.kind is not None:  # a texture or material: no content key, export every time
+        return _export_glb(mesh)
+    key = h.digest()
+    with _glb_lock:
+        data = _glb_cache.get(key)
+        if data is not None:
+            _glb_cache.move_to_end(key)
+            return data
+    data = _export_glb(mesh)
+    with _glb_lock:
+        _glb_cache[key] = data
+        while len(_glb_cache) > GLB_CACHE_SIZE:
+            _glb_cache.popitem(last=False)
+    return data
+
+
+def _export_glb(mesh: trimesh.Trimesh) -> bytes:
+    with io.BytesIO() as buf:
+        mesh.export(buf, file_type="glb")
+        return buf.getvalue()
 
 
 @dataclass(frozen=True)
@@ -72,7 +119,7 @@ class LegView:
             m.apply_transform(urdf.get_transform(name, parent))
             path = node_path(urdf, name, root)
             if color is None:
-                scene.add_mesh_trimesh(path, m, cast_shadow=False, receive_shadow=False)
+                scene.add_glb(path, glb_data=glb_bytes(m), cast_shadow=False, receive_shadow=False)
             else:
                 scene.add_mesh_simple(path, np.asarray(m.vertices), np.asarray(m.faces), color=color,
                                       opacity=opacity, cast_shadow=False, receive_shadow=False)

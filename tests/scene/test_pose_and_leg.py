@@ -171,3 +171,27 @@ def test_rod_stage_labels_show_the_loaded_rod_and_catch_up_when_they_show_again(
     q[4] = 0.15  # roll: channels differ, all four show, where their rods are now
     s.set_joints(q)
     assert check() == 4
+
+
+def test_glb_cache_gives_trimeshs_export_and_tells_meshes_apart():
+    """The cached GLB of a link mesh is trimesh's own export; another shape or colour is another entry."""
+    import io
+
+    from app.scene.leg import glb_bytes
+    from app.scene.urdf_scene import decart_urdf
+    from decart_kin.design import default_design
+
+    meshes = list(decart_urdf(default_design()).scene.geometry.values())
+    assert len(meshes) >= 5
+    for m in meshes:
+        with io.BytesIO() as buf:
+            m.export(buf, file_type="glb")
+            assert glb_bytes(m) == buf.getvalue()
+        assert glb_bytes(m) is glb_bytes(m.copy())  # the same content: the cached bytes
+    m = meshes[0].copy()
+    first = glb_bytes(m)
+    m.apply_translation((0.0, 0.0, 0.01))
+    moved = glb_bytes(m)
+    assert moved != first
+    m.visual.face_colors = (10, 20, 30, 255)
+    assert glb_bytes(m) not in (first, moved)
