@@ -41,17 +41,14 @@ def glb_bytes(mesh: trimesh.Trimesh) -> bytes:
     link's shape and colour as they were (a mass, a motor, most lengths for most links)
     reuses the export instead of running trimesh's GLB writer again.
     """
-    h = hashlib.blake2b(digest_size=20)
     visual = mesh.visual
-    for part in (mesh.vertices, mesh.faces):
+    if not isinstance(visual, trimesh.visual.ColorVisuals) or visual.kind not in ("vertex", "face"):
+        return _export_glb(mesh)  # a texture, a material or no colour: no content key, export every time
+    h = hashlib.blake2b(digest_size=20)
+    colors = visual.vertex_colors if visual.kind == "vertex" else visual.face_colors
+    for part in (mesh.vertices, mesh.faces, colors):
         h.update(np.ascontiguousarray(part).tobytes())
     h.update(str(visual.kind).encode())
-    if visual.kind == "vertex":
-        h.update(np.ascontiguousarray(visual.vertex_colors).tobytes())
-    elif visual.kind == "face":
-        h.update(np.ascontiguousarray(visual.face_colors).tobytes())
-    elif visual.kind is not None:  # a texture or material: no content key, export every time
-        return _export_glb(mesh)
     key = h.digest()
     with _glb_lock:
         data = _glb_cache.get(key)
