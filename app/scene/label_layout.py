@@ -224,28 +224,24 @@ def place_labels(texts: Mapping[str, str], parts: Mapping[str, tuple[str, Vec]],
         sx = sx.reshape(len(poses), len(views), len(views))[:, np.arange(len(views)), np.arange(len(views))]
         sy = sy.reshape(len(poses), len(views), len(views))[:, np.arange(len(views)), np.arange(len(views))]
         placed.append(_boxes(sx, sy, k * CHAR_W * len(ft.text), True, k))
+    # candidate offsets from the part (world, first pose), nearest first: rows up and down, text right or left
+    side, n, row = (a.ravel() for a in np.meshgrid([1.0, -1.0], np.arange(len(STANDOFFS)), np.arange(-ROWS, ROWS + 1),
+                                                   indexing="ij"))
+    order = np.argsort(np.abs(row) + 2.5 * n + 0.8 * (side < 0), kind="stable")
+    side, n, row = side[order], n[order], row[order]
+    offsets = ((side * np.asarray(STANDOFFS)[n] * CHAR_W * scale)[:, None] * right[None, :]
+               + (row * pitch)[:, None] * np.array([0.0, 0.0, 1.0])[None, :])
+    left_end = side > 0  # text to the right: anchored at its left end
     out: dict[str, Placed] = {}
-    z = np.array([0.0, 0.0, 1.0])
     for key, text in texts.items():
         link, part = parts[key]
         p0 = poses[0][link]
         world0 = p0[:3, :3] @ np.asarray(part, float) + p0[:3, 3]
         width = CHAR_W * len(text)
-        cands, anchors, costs = [], [], []
-        for side, anchor in ((1.0, "center-left"), (-1.0, "center-right")):
-            for n, standoff in enumerate(STANDOFFS):
-                h = side * standoff * CHAR_W * scale * right
-                for row in range(-ROWS, ROWS + 1):
-                    cands.append(world0 + h + row * pitch * z)
-                    anchors.append(anchor)
-                    costs.append(abs(row) + 2.5 * n + (0.8 if side < 0 else 0.0))
-        by_cost = np.argsort(np.array(costs), kind="stable")  # nearest first
-        cw = np.array(cands)[by_cost]  # (n, 3) world, first pose
-        anchors = [anchors[i] for i in by_cost]
-        local = (cw - p0[:3, 3]) @ p0[:3, :3]  # in the link frame
-        left_end = np.array([a == "center-left" for a in anchors])
         T = np.array([pose[link] for pose in poses])  # (P, 4, 4)
         Q = np.stack(placed, axis=2) if placed else None  # (P, V, m, 4)
+        cw = world0 + offsets  # (n, 3) world, first pose
+        local = (cw - p0[:3, 3]) @ p0[:3, :3]  # in the link frame
         keys, boxes = [], []
         for lo in range(0, len(cw), CHUNK):  # nearest first; stop at the first chunk with a place clear everywhere
             key_c, box_c = _score(local[lo:lo + CHUNK], left_end[lo:lo + CHUNK], width, T, cams, roots, lanes, Q,
@@ -257,6 +253,8 @@ def place_labels(texts: Mapping[str, str], parts: Mapping[str, tuple[str, Vec]],
         primary, gap_key = np.concatenate([k[0] for k in keys]), np.concatenate([k[1] for k in keys])
         best = int(np.lexsort((np.arange(len(primary)), gap_key, primary))[0])
         B = np.concatenate(boxes, axis=2)
-        out[key] = Placed(tuple(float(c) for c in local[best]), anchors[best])  # type: ignore[arg-type]
+        anchor: Anchor = "center-left" if left_end[best] else "center-right"
+        x, y, z = (float(c) for c in local[best])
+        out[key] = Placed((x, y, z), anchor)
         placed.append(B[:, :, best, :])  # its boxes join the placed ones
     return out

@@ -15,6 +15,7 @@ line back to it.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -150,13 +151,15 @@ def rod_stage_texts(design: Design, qs: Sequence[Sequence[float]],
     per stage ("A/B", on channel B) when both channels read the same. A pose the rods cannot take has none.
     """
     per_key: dict[str, list[tuple[str, Vec]]] = {}
-    for q, frames in zip(qs, poses, strict=True):
-        try:
-            solved = solve_rods(design, q[3], q[4], q[5])
-        except DecartError:
-            return ()
-        pts = drawn_points(solved.endpoints)
-        active = np.asarray(solved.active).reshape(-1)
+    q = np.asarray(qs, float)
+    try:
+        batch = solve_rods(design, q[:, 3], q[:, 4], q[:, 5])  # every pose in one solve
+    except DecartError:
+        return ()
+    for i, frames in enumerate(poses):
+        active = np.asarray(batch.active[i]).reshape(-1)
+        solved = dataclasses.replace(batch, active=active, dead_centre_margin=batch.dead_centre_margin[i])
+        pts = drawn_points(batch.endpoints[i])
         texts = {key: stage_text(solved, front, stage, ch) for key, stage, ch, front in STAGE_LABELS}
         T = frames["hip_link"]
         for key, stage, ch, front in STAGE_LABELS:
@@ -204,9 +207,50 @@ def _decart_poses(design: Design, targets: Sequence[Target]) -> list[tuple[Targe
     return out
 
 
-@functools.lru_cache(maxsize=32)
+def layout_key(design: Design) -> tuple:
+    """What the labels' layout depends on: the geometry, the joint ranges, the rods and the ankle motors' efforts.
+
+    (The rod solver reads those efforts; masses and the other motors do not move a label: a change of them
+    finds the layout of the design before it.)
+    """
+    efforts = tuple(design.motors[m].effort for m in ("ankle_motor_a", "ankle_motor_b") if m in design.motors)
+    joints = tuple((k, j.lower, j.upper) for k, j in sorted(design.joints.items()))
+    return design.geometry, joints, design.rods, efforts
+
+
+@dataclass(frozen=True, eq=False)
+class _SameLayout:
+    """A design as a cache key: equal to every design with the same :func:`layout_key`."""
+
+    design: Design
+
+    def __hash__(self) -> int:
+        return hash(layout_key(self.design))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, _SameLayout) and layout_key(self.design) == layout_key(other.design)
+
+
 def decart_labels(design: Design, targets: tuple[Target, ...] | None = None) -> tuple[LabelSpot, ...]:
-    """The labels of the DecARt leg, laid out for its standing pose and the sole ``targets`` it reaches (cached)."""
+    """The labels of the DecARt leg, laid out for its standing pose and the sole ``targets`` it reaches.
+
+    Cached by :func:`layout_key`: a design differing only in masses or motor figures reuses the layout.
+    """
+    return _decart_labels(_SameLayout(design), targets)
+
+
+def serial_labels(design: Design, targets: tuple[Target, ...] | None = None) -> tuple[LabelSpot, ...]:
+    """The labels of DecARt-S, laid out for the standing pose and the sole ``targets`` both legs reach.
+
+    They keep to DecARt-S's side of the line between the legs, and clear of DecARt's rod stage labels.
+    Cached like :func:`decart_labels`.
+    """
+    return _serial_labels(_SameLayout(design), targets)
+
+
+@functools.lru_cache(maxsize=64)
+def _decart_labels(key: _SameLayout, targets: tuple[Target, ...] | None) -> tuple[LabelSpot, ...]:
+    design = key.design
     urdf = design_urdf(design)
     qs = [q for _, q in _decart_poses(design, _targets(design, targets))]
     hard = len(qs)  # clear at the standing and the kept pose; as clear as can be over the knee's sweep
@@ -216,12 +260,9 @@ def decart_labels(design: Design, targets: tuple[Target, ...] | None = None) -> 
     return _laid_out(decart_parts(design), poses, decart_views(design), fixed, hard or None)
 
 
-@functools.lru_cache(maxsize=32)
-def serial_labels(design: Design, targets: tuple[Target, ...] | None = None) -> tuple[LabelSpot, ...]:
-    """The labels of DecARt-S, laid out for the standing pose and the sole ``targets`` both legs reach (cached).
-
-    They keep to DecARt-S's side of the line between the legs, and clear of DecARt's rod stage labels.
-    """
+@functools.lru_cache(maxsize=64)
+def _serial_labels(key: _SameLayout, targets: tuple[Target, ...] | None) -> tuple[LabelSpot, ...]:
+    design = key.design
     urdf, durdf = serial_urdf(design), design_urdf(design)
     poses, qs, dposes = [], [], []
     for t, q in _decart_poses(design, _targets(design, targets)):

@@ -133,3 +133,17 @@ def test_label_texts_do_not_overlap_over_the_knee_sweep(tab, name):
             s.set_joints(pose.joints)
             problems += [f"{pose.name}, {p}" for p in _overlaps(tab, serial=False)[0]]
     assert not problems, f"{name}: " + "; ".join(problems)
+
+
+def test_the_layout_is_kept_for_a_change_that_moves_no_part():
+    """A mass or a leg motor figure moves no part: that design reuses the layout; a segment length is laid out anew."""
+    from app.scene.labels import decart_labels, layout_key, serial_labels
+    from decart_kin.design import default_design
+
+    d = default_design()
+    heavier = d.with_values({"thigh_mass": 0.9, "leg_pitch_motor.effort": 120.0})
+    longer = d.with_values({"thigh_length": 0.38})
+    assert layout_key(heavier) == layout_key(d) != layout_key(longer)
+    assert decart_labels(heavier) is decart_labels(d) and serial_labels(heavier) is serial_labels(d)
+    moved = {s.key: s.position for s in decart_labels(longer)} != {s.key: s.position for s in decart_labels(d)}
+    assert moved and decart_labels(longer) is not decart_labels(d)
