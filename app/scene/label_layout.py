@@ -134,9 +134,10 @@ class _Cameras:
 
     def project(self, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(sx, sy), each (P, V, n), of points ``w`` (P, n, 3) in the leg's root frame, in each view."""
-        d = w[:, None, :, :] - self.c[None, :, None, :]  # (P, V, n, 3)
-        depth = np.einsum("pvnk,vk->pvn", d, self.f)
-        return np.einsum("pvnk,vk->pvn", d, self.r) / depth, np.einsum("pvnk,vk->pvn", d, self.u) / depth
+        depth = w @ self.f.T - np.sum(self.c * self.f, axis=1)  # (P, n, V)
+        sx = (w @ self.r.T - np.sum(self.c * self.r, axis=1)) / depth
+        sy = (w @ self.u.T - np.sum(self.c * self.u, axis=1)) / depth
+        return sx.transpose(0, 2, 1), sy.transpose(0, 2, 1)
 
 
 def _boxes(sx: np.ndarray, sy: np.ndarray, width: float, left_end: np.ndarray | bool,
@@ -150,12 +151,12 @@ def _boxes(sx: np.ndarray, sy: np.ndarray, width: float, left_end: np.ndarray | 
 
 
 def _score(local: np.ndarray, left_end: np.ndarray, width: float, T: np.ndarray, cams: _Cameras,
-           roots: np.ndarray, lanes: list[tuple[int, np.ndarray, int]], Q: np.ndarray | None,
+           roots: np.ndarray, lanes: list[tuple[int, np.ndarray, int]], Q: list[np.ndarray] | None,
            n_hard: int) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray]:
     """Rank candidate anchors ``local`` (n, 3) of a link posed at ``T`` (P, 4, 4): ((primary, gap) keys, boxes).
 
-    primary: 1000 if the text meets a placed one (``Q``, (P, V, m, 4)) in a hard pose or crosses to the
-    other leg's side, plus 10 per (pose, view) of the other poses where it meets one, plus 1 per view
+    primary: 1000 if the text meets a placed one (``Q``: x0, x1, y0, y1, each (P, V, 1, m)) in a hard pose
+    or crosses to the other leg's side, plus 10 per (pose, view) of the other poses where it meets one, plus 1 per view
     where it leaves the free part of the window (0: a place clear everywhere). gap: minus the clearance
     (up to :data:`PAD`) in the hard poses. boxes: (P, V, n, 4).
     """
@@ -172,8 +173,8 @@ def _score(local: np.ndarray, left_end: np.ndarray, width: float, T: np.ndarray,
         crossing |= np.any((B[:, i, :, 1] > lx - 0.5 * PAD) if keep < 0 else (B[:, i, :, 0] < lx + 0.5 * PAD), axis=0)
     worst_gap, soft = np.full(len(local), np.inf), np.zeros(len(local), int)
     if Q is not None:
-        g = np.maximum.reduce([Q[:, :, None, :, 0] - B[..., 1, None], B[..., 0, None] - Q[:, :, None, :, 1],
-                               Q[:, :, None, :, 2] - B[..., 3, None], B[..., 2, None] - Q[:, :, None, :, 3]])
+        b = [np.ascontiguousarray(B[..., i])[..., None] for i in range(4)]  # contiguous: ~3x faster than strided
+        g = np.maximum(np.maximum(Q[0] - b[1], b[0] - Q[1]), np.maximum(Q[2] - b[3], b[2] - Q[3]))
         g = g.min(axis=3)  # (P, V, n): the clearance to the nearest placed text
         if n_hard:
             worst_gap = g[:n_hard].min(axis=(0, 1))
@@ -239,7 +240,10 @@ def place_labels(texts: Mapping[str, str], parts: Mapping[str, tuple[str, Vec]],
         world0 = p0[:3, :3] @ np.asarray(part, float) + p0[:3, 3]
         width = CHAR_W * len(text)
         T = np.array([pose[link] for pose in poses])  # (P, 4, 4)
-        Q = np.stack(placed, axis=2) if placed else None  # (P, V, m, 4)
+        Q = None  # the placed texts' x0, x1, y0, y1, each (P, V, 1, m)
+        if placed:
+            stacked = np.stack(placed, axis=2)
+            Q = [np.ascontiguousarray(stacked[..., i])[:, :, None, :] for i in range(4)]
         cw = world0 + offsets  # (n, 3) world, first pose
         local = (cw - p0[:3, 3]) @ p0[:3, :3]  # in the link frame
         keys, boxes = [], []
