@@ -40,6 +40,7 @@ import numpy as np
 from .conventions import ACTUATED_JOINTS, ANKLE_FRAME, SOLE_FRAME
 from .design import Design
 from .errors import InvalidInput
+from .polytope import slab_polytope
 from .rotations import cross
 
 Leg = Literal["decart", "serial"]
@@ -285,7 +286,8 @@ def velocity_ellipsoid(jacobian: np.ndarray, speed_limits_radps: np.ndarray) -> 
 def force_polytope(jacobian: np.ndarray, torque_limits_nm: np.ndarray, cap_n: float = FORCE_CAP_N) -> ForcePolytope:
     """The force polytope ``|Jᵀ f| ≤ τ_max`` of ``J`` (3, n) [m/rad] and torque limits (n,) [N·m].
 
-    Vertices by :class:`scipy.spatial.HalfspaceIntersection` from the interior point ``f = 0``, faces by
+    Vertices and faces by :func:`decart_kin.polytope.slab_polytope` (plain floats); when the set is
+    capped, by :class:`scipy.spatial.HalfspaceIntersection` from the interior point ``f = 0`` and
     :class:`scipy.spatial.ConvexHull`. Joints whose column is zero (they cannot push the point) add no row.
     When the rows leave the set unbounded (J loses rank) or reach beyond ``cap_n`` [N], a box of half-width
     ``cap_n`` closes it and ``capped`` is True.
@@ -300,6 +302,11 @@ def force_polytope(jacobian: np.ndarray, torque_limits_nm: np.ndarray, cap_n: fl
     rows = np.empty((2 * len(cols), 4))
     rows[0::2, :3], rows[1::2, :3] = cols, -cols
     rows[:, 3] = -np.repeat(tau[keep], 2)
+    if len(cols) >= 3:  # the common case, in plain floats (decart_kin.polytope); qhull below when it is capped
+        slabs = slab_polytope([(c[0], c[1], c[2]) for c in cols.tolist()], tau[keep].tolist())
+        if slabs is not None and max(max(abs(x) for x in v) for v in slabs[0]) <= cap_n:
+            return ForcePolytope(vertices_n=np.array(slabs[0]), faces=np.array(slabs[1], dtype=np.int64).reshape(-1, 3),
+                                 halfspaces=rows, joint_of_halfspace=owner, capped=False)
     bounded = len(cols) >= 3 and np.linalg.svd(cols, compute_uv=False)[2] > _RANK_TOL * float(np.abs(cols).max())
     pts = HalfspaceIntersection(rows, np.zeros(3)).intersections if bounded else None
     capped = pts is None or bool(np.abs(pts).max() > cap_n)
