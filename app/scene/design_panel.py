@@ -19,7 +19,7 @@ import viser
 
 from decart_kin.design import FIELD_MAP, FIELDS, Design, default_design, dumps
 from decart_kin.design_check import design_from_uploaded_urdf, loads_checked
-from decart_kin.errors import InvalidDesign
+from decart_kin.errors import InvalidDesign, UnreachableTarget
 
 from ..api.deps import MAX_TEXT_BYTES
 from .events import DesignChanged, FastUpdated
@@ -113,22 +113,38 @@ class DesignPanel:
             except InvalidDesign as exc:
                 self._refuse(key, value, exc)
                 return False
+            if not self._set(new):
+                self._slider_back(key)
+                return False
             self._ok(f"{key} = {value:g} {FIELD_MAP[key].unit}" if key in FIELD_MAP else f"{key} = {value:g}")
-            self.s.set_design(new)
             return True
+
+    def _slider_back(self, key: str) -> None:
+        """The slider of ``key`` goes back to the design's value."""
+        sl = self.sliders.get(key)
+        if sl is not None:
+            self._sync = True
+            try:
+                sl.value = self.s.design.get(key)  # type: ignore[misc]  # viser's setter
+            finally:
+                self._sync = False
+
+    def _set(self, new: Design) -> bool:
+        """Show ``new``; should it have no pose to show, say so and keep the design (the session is unchanged)."""
+        try:
+            self.s.set_design(new)
+        except UnreachableTarget as exc:
+            self.message.content = f"**Refused; the design is unchanged.** It has no pose the leg can show: {exc}"
+            self.f_details.visible = False
+            return False
+        return True
 
     def _refuse(self, key: str, value: float, exc: InvalidDesign) -> None:
         r = explain(key, value, exc)
         self.refusals += 1
         self.last_refusal = r
         self._show_refusal(r, bound=None, searching=not r.out_of_range and key in FIELD_MAP)
-        sl = self.sliders.get(key)
-        if sl is not None:  # the slider goes back to the design's value
-            self._sync = True
-            try:
-                sl.value = self.s.design.get(key)  # type: ignore[misc]  # viser's setter
-            finally:
-                self._sync = False
+        self._slider_back(key)
         if not r.out_of_range and key in FIELD_MAP:
             self._bound_job += 1
             job, design = self._bound_job, self.s.design
@@ -196,8 +212,9 @@ class DesignPanel:
             self.details.content = "\n".join(f"- {p}" for p in exc.problems)
             self.f_details.visible = True
             return False
+        if not self._set(new):
+            return False
         self._ok(f"Loaded {name!r}.")
-        self.s.set_design(new)
         return True
 
     def _publish(self) -> None:

@@ -306,6 +306,12 @@ class Session:
         """
         with self.lock:
             self.design_set_s = time.monotonic()
+            try:  # the pose first: nothing is replaced unless the new design has one to show
+                target = self.requested
+                q = target.solve(design)
+            except UnreachableTarget:
+                target = default_target(design)
+                q = target.solve(design)
             self._end_animation(finished=False)
             self.design = design
             self.design_changes += 1
@@ -313,12 +319,7 @@ class Session:
             self.leg = LegView(self.target, decart_urdf(design), "/leg")
             self._add_ground()
             self.events.publish(DesignChanged(design))
-            try:
-                q = self.requested.solve(design)
-                return self.apply(q, self.requested, True, "", "design")
-            except UnreachableTarget:
-                t = default_target(design)
-                return self.apply(t.solve(design), t, True, "", "design")
+            return self.apply(q, target, True, "", "design")
 
     def _ground_depth(self) -> float:
         return self.design.ankle_reach_m[1] + self.design.l4 + 0.02

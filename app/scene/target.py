@@ -5,8 +5,12 @@ from __future__ import annotations
 from dataclasses import astuple, dataclass, fields
 from typing import Literal
 
+import numpy as np
+
+from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.design import Design
-from decart_kin.kinematics import ik_single
+from decart_kin.errors import UnreachableTarget
+from decart_kin.kinematics import forward_kinematics, ik_single
 
 #: What moved the leg.
 PoseSource = Literal["init", "sliders", "gizmo", "joints", "design", "reset", "animation", "twin", "fast_replay"]
@@ -38,8 +42,39 @@ class Target:
 
 
 def default_target(design: Design) -> Target:
-    """A comfortable standing pose: the ankle at 80 % of the longest reach, the foot flat."""
-    return Target(height=0.8 * design.ankle_reach_m[1] + design.l4)
+    """A comfortable standing pose, reachable for every design the Design tab accepts.
+
+    The foot flat under the hip with the ankle at 80 % of the longest reach (at least a quarter of
+    the way from the shortest reach to the longest). When the joint ranges leave no flat foot under
+    the hip (a leg-pitch or ankle-pitch range without the angle it needs), the pose of the joint
+    angles nearest zero in their ranges (the leg-length joint mid-range), or of every joint mid-range.
+
+    Raises:
+        UnreachableTarget: neither pose closes (no design the validation accepts does this; tested).
+    """
+    lo, hi = design.ankle_reach_m
+    flat = Target(height=min(max(0.8 * hi, lo + 0.25 * (hi - lo)), hi) + design.l4)
+    try:
+        flat.solve(design)
+        return flat
+    except UnreachableTarget:
+        pass
+    ranges = [design.joints[n] for n in ACTUATED_JOINTS]
+    nearest_zero = [min(max(0.0, r.lower), r.upper) for r in ranges]
+    nearest_zero[ACTUATED_JOINTS.index("leg_length")] = 0.5 * (design.joints["leg_length"].lower
+                                                                + design.joints["leg_length"].upper)
+    mid = [0.5 * (r.lower + r.upper) for r in ranges]  # when that lands on a singular pose (leg pitch at 90 deg)
+    error: UnreachableTarget | None = None
+    for q in (nearest_zero, mid):
+        fk = forward_kinematics(design, np.array(q))
+        p, rpy = fk.position_m, fk.rpy_rad
+        neutral = Target(float(p[0]), float(p[1]), float(-p[2]), float(rpy[0]), float(rpy[1]), float(rpy[2]))
+        try:
+            neutral.solve(design)
+            return neutral
+        except UnreachableTarget as exc:
+            error = exc
+    raise UnreachableTarget(f"no standing pose for this design: {error}")
 
 
 @dataclass(frozen=True)

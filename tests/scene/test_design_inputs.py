@@ -58,3 +58,53 @@ def test_joint_mode_clamps_to_the_range_and_says_so(tab):
     assert "Clamped" in tab.panels.pose.reach.content
     u = s.set_joints(s.q, source="joints")
     assert u.reachable and not u.clamped
+
+
+def test_every_accepted_design_has_a_standing_pose():
+    """default_target closes for every design the validation accepts at the ends and inside each key's range.
+
+    Before: 6 of them had none (a leg-length range folding less than ~0.72 rad, leg-pitch or ankle-pitch
+    ranges without the flat-foot angle), and a Design-tab change to one raised in Session.set_design.
+    """
+    from app.scene.target import default_target
+    from decart_kin.design import default_design
+    from decart_kin.design_schema import FIELDS
+
+    d0 = default_design()
+    assert default_target(d0).height == pytest.approx(0.8 * d0.ankle_reach_m[1] + d0.l4)  # unchanged where it stood
+    checked = 0
+    for f in FIELDS:
+        for frac in (0.0, 0.01, 0.25, 0.5, 0.75, 0.99, 1.0):
+            try:
+                d = d0.with_values({f.key: f.lower + frac * (f.upper - f.lower)})
+            except InvalidDesign:
+                continue
+            q = default_target(d).solve(d)  # raises UnreachableTarget if there is none
+            assert all(d.joints[n].lower - 1e-9 <= v <= d.joints[n].upper + 1e-9
+                       for n, v in zip(("hip_yaw", "hip_roll", "leg_pitch", "leg_length", "ankle_roll",
+                                        "ankle_pitch"), q, strict=True))
+            checked += 1
+    assert checked >= 340
+
+
+def test_a_design_tab_change_to_a_little_folding_leg_is_shown(tab):
+    """leg_length.lower = -0.3 rad: the tab shows the design standing (it raised before)."""
+    panel, s = tab.panels.design, tab.session
+    assert panel.apply("leg_length.lower", -0.3)
+    assert s.design.joints["leg_length"].lower == -0.3 and s.last.reachable
+    assert s.design.joints["leg_length"].lower <= s.q[3] <= s.design.joints["leg_length"].upper
+    assert panel.message.content.startswith("OK")
+
+
+def test_a_design_without_a_pose_to_show_is_refused_and_nothing_is_replaced(tab, monkeypatch):
+    """Should a design have no standing pose, the tab keeps the old design, leg and pose, and says so."""
+    import app.scene.session as session_module
+    from app.scene.target import Target
+
+    panel, s = tab.panels.design, tab.session
+    before, leg, q = s.design, s.leg, s.q
+    monkeypatch.setattr(session_module, "default_target", lambda _d: Target(height=5.0))
+    assert not panel.apply("leg_length.lower", -0.3)  # the kept target is out of reach, the stand-in too
+    assert s.design is before and s.leg is leg and s.q == q
+    assert "Refused; the design is unchanged" in panel.message.content and "out of reach" in panel.message.content
+    assert panel.sliders["leg_length.lower"].value == before.get("leg_length.lower")

@@ -37,9 +37,8 @@ DESIGNS: dict[str, dict[str, float]] = {
     "ankle_height_0": {"ankle_height": 0.0},
     "ankle_height_max": {"ankle_height": 0.3},
     "fold_most": {"leg_length.lower": -1.55},
-    # the least folding a tab can show: from ~-0.72 rad up the standing target (80 % of the reach) is out of reach
-    # and Session.set_design raises UnreachableTarget (reported to the lead; app/scene/session.py)
-    "fold_least": {"leg_length.lower": -0.8},
+    "fold_little": {"leg_length.lower": -0.8},
+    "fold_least": {"leg_length.lower": -0.3},  # the standing target stays inside the leg's short reach range
     "hip_and_knee_0.2": {"hip_link_length": 0.2, "knee_link_length": 0.2},
 }
 PRESETS = ("side", "front", "three_quarter")
