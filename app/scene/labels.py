@@ -36,7 +36,7 @@ from .camera import PRESETS, frame_box, leg_box, preset_view
 from .label_layout import FONT_SCALE, Anchor, FixedText, LayoutView, link_frames, place_labels
 from .leg import LegView
 from .parts_view import motor_spots
-from .rods_overlay import STAGE_LABELS, drawn_points, stage_text
+from .rods_overlay import drawn_points, stage_labels
 from .target import Target, default_target
 
 Vec = tuple[float, float, float]
@@ -147,8 +147,7 @@ def rod_stage_texts(design: Design, qs: Sequence[Sequence[float]],
                     poses: Sequence[dict[str, np.ndarray]]) -> tuple[FixedText, ...]:
     """The rod stages' labels (:class:`app.scene.rods_overlay.RodsOverlay`) at each pose, as texts to keep clear of.
 
-    The same rule as the overlay's: one label per loaded pair at its loaded rod's middle, 3 cm outward; one
-    per stage ("A/B", on channel B) when both channels read the same. A pose the rods cannot take has none.
+    The overlay's own rule (:func:`app.scene.rods_overlay.stage_labels`); a pose the rods cannot take has none.
     """
     per_key: dict[str, list[tuple[str, Vec]]] = {}
     q = np.asarray(qs, float)
@@ -160,16 +159,10 @@ def rod_stage_texts(design: Design, qs: Sequence[Sequence[float]],
         active = np.asarray(batch.active[i]).reshape(-1)
         solved = dataclasses.replace(batch, active=active, dead_centre_margin=batch.dead_centre_margin[i])
         pts = drawn_points(batch.endpoints[i])
-        texts = {key: stage_text(solved, front, stage, ch) for key, stage, ch, front in STAGE_LABELS}
         T = frames["hip_link"]
-        for key, stage, ch, front in STAGE_LABELS:
-            other = texts[f"{stage}_{'b' if ch == 'a' else 'a'}"]
-            same = texts[key].split(":", 1)[1] == other.split(":", 1)[1]
-            if same and ch == "a":
+        for key, text, mid, shown in stage_labels(solved, pts):
+            if not shown:
                 continue
-            text = f"{stage} A/B:{texts[key].split(':', 1)[1]}" if same else texts[key]
-            k = front if active[front] else front + 1
-            mid = pts[k].mean(0) + np.array([0.0, 0.03 * np.sign(pts[k, 0, 1]), 0.0])
             w = T[:3, :3] @ mid + T[:3, 3]
             per_key.setdefault(key, []).append((text, (float(w[0]), float(w[1]), float(w[2]))))
     out = []

@@ -51,6 +51,26 @@ def stage_text(state: RodState, front: int, stage: str, channel: str) -> str:
     return f"{stage} {channel.upper()}: {which} loaded, {math.degrees(margin[k]):.0f}° from dead centre"
 
 
+def stage_labels(state: RodState, pts: np.ndarray) -> list[tuple[str, str, np.ndarray, bool]]:
+    """(key, text, position [m] in ``hip_link``, shown) of each rod stage label at one pose.
+
+    One label per thigh/knee pair at its loaded rod's middle, 3 cm outward (``pts`` (N, 2, 3): the drawn
+    rods). When both channels read the same (no ankle roll) one label per stage says so ("A/B", on
+    channel B, the side nearer the default side view) and channel A's is not shown.
+    """
+    active = np.asarray(state.active).reshape(-1)
+    texts = {key: stage_text(state, front, stage, channel) for key, stage, channel, front in STAGE_LABELS}
+    out: list[tuple[str, str, np.ndarray, bool]] = []
+    for key, stage, channel, front in STAGE_LABELS:
+        other = texts[f"{stage}_{'b' if channel == 'a' else 'a'}"]
+        same = texts[key].split(":", 1)[1] == other.split(":", 1)[1]
+        text = f"{stage} A/B:{texts[key].split(':', 1)[1]}" if same else texts[key]
+        k = front if active[front] else front + 1
+        mid = pts[k].mean(0) + np.array([0.0, 0.03 * np.sign(pts[k, 0, 1]), 0.0], np.float32)
+        out.append((key, text, mid, not (same and channel == "a")))
+    return out
+
+
 def rod_colors(active: Sequence[bool], sets: Sequence[str] = ROD_SETS) -> np.ndarray:
     """(N, 2, 3) uint8 colours: active front blue, active rear red, inactive grey."""
     out = np.empty((len(active), 2, 3), dtype=np.uint8)
@@ -209,20 +229,13 @@ class RodsOverlay:
         nearer the default side view); otherwise each channel has its own.
         """
         shown = (True if self.show is None else bool(self.show.value)) and not self.quiet
-        active = np.asarray(solved.active).reshape(-1)
-        texts = {key: stage_text(solved, front, stage, channel) for key, stage, channel, front in STAGE_LABELS}
-        for key, stage, channel, front in STAGE_LABELS:
-            other = texts[f"{stage}_{'b' if channel == 'a' else 'a'}"]
-            same = texts[key].split(":", 1)[1] == other.split(":", 1)[1]
-            text = f"{stage} A/B:{texts[key].split(':', 1)[1]}" if same else texts[key]
-            visible = shown and not (same and channel == "a")
+        for key, text, mid, own in stage_labels(solved, pts):
+            visible = shown and own
             h = self.labels.get(key)
             if h is not None and not visible:  # a hidden label is not moved; it catches up when it shows again
                 if h.visible:
                     h.visible = False
                 continue
-            k = front if active[front] else front + 1
-            mid = pts[k].mean(0) + np.array([0.0, 0.03 * np.sign(pts[k, 0, 1]), 0.0], np.float32)
             if h is None:
                 self.labels[key] = self.s.scene.add_label(
                     f"{self.s.leg.node('hip_link')}/rods_label_{key}", text,

@@ -60,7 +60,7 @@ class SerialView:
         except DecartError as exc:  # the converter refuses this design, and says why
             self.message = f"DecARt-S could not be built: {exc}"
             return False
-        self.labels = PartLabels(self.s.scene, self.leg, serial_labels(d), visible=labels)
+        self.labels = PartLabels(self.s.scene, self.leg, serial_labels(d, (self.s.requested,)), visible=labels)
         self.motors = MotorRoles(self.s.scene, self.leg, d, serial=True)
         self.axes = JointAxes(self.s.scene, self.leg, self.leg.urdf)
         self.axes.set_visible(axes)

@@ -23,12 +23,12 @@ from .camera import Preset, preset_view
 from .capability_view import CapabilityView, LegKind, View, numbers_text
 from .events import AnimationFrame, DesignChanged, LessonFocus, PoseChanged
 from .knee_view import KneeView
-from .labels import PartLabels, decart_labels, serial_labels
+from .labels import PartLabels, decart_labels
 from .lesson_steps import Part
 from .parts_view import JointAxes, MotorRoles, Role
 from .serial_view import SerialView
 from .session import Session
-from .target import PoseUpdate, default_target
+from .target import PoseUpdate
 
 #: Pose sources whose DecARt-S pose comes with the animation frame (it does not follow DecARt's sole by IK).
 DRIVEN_SOURCES = ("twin", "fast_replay", "animation")
@@ -94,21 +94,12 @@ class TeachScene:
         """The leg was rebuilt for a new design: its children went with the old one; draw them again."""
         self.capability.forget()
         self._build()
-        self.serial.rebuild()
-        self._serial_labels_for_target()
+        self.serial.rebuild()  # its labels laid out for the kept sole target too
+        if self.serial.labels is not None:
+            self.serial.labels.set_visible(self.display.labels, self.label_focus)
         if self.serial.leg is not None:
             self.capability.attach("serial", self.serial.leg.root)
             self.capability.set_view(self.display.capability, self.s.design)
-
-    def _serial_labels_for_target(self) -> None:
-        """Lay DecARt-S's labels out for the sole target the tab keeps too (it is built with them standing)."""
-        sv, d = self.serial, self.s.design
-        if sv.leg is None or sv.labels is None or self.s.requested == default_target(d):
-            return
-        visible = any(h.visible for h in sv.labels.handles.values())
-        sv.labels.remove()
-        sv.labels = PartLabels(self.s.scene, sv.leg, serial_labels(d, (self.s.requested,)), visible=visible)
-        sv.labels.set_visible(visible and self.display.labels, self.label_focus)
 
     # -- per pose (under the session lock; inside an animation's atomic batch) -------
     def on_pose(self, u: PoseUpdate) -> None:
@@ -170,7 +161,6 @@ class TeachScene:
             self.axis.show(disp.axis, disp.axis)
             if disp.serial and not self.serial.shown:
                 if self.serial.show(disp.labels, disp.joint_axes) and self.serial.leg is not None:
-                    self._serial_labels_for_target()
                     if self.serial.labels is not None:
                         self.serial.labels.set_visible(disp.labels, self.label_focus)
                     self.capability.attach("serial", self.serial.leg.root)
