@@ -73,14 +73,23 @@ def wait_session(server: dict, page: Any, pred: Callable[[dict], Any], what: str
     return wait(check, what, timeout_s)
 
 
-def close_notices(pg: Any) -> None:
-    """Close viser's notifications (e.g. the software-WebGL notice)."""
+def close_notices(pg: Any, timeout_s: float = 5.0) -> None:
+    """Close viser's notifications (e.g. the software-WebGL notice) until none is left, for a clean screenshot.
+
+    A notice can slide in after the first look (the WebGL check runs once the canvas draws), so this
+    looks again until the page shows none (at most ``timeout_s``).
+    """
+    deadline = time.monotonic() + timeout_s
     time.sleep(0.5)
-    for b in pg.locator("button.mantine-Notification-closeButton, .mantine-Notification-root button").all():
-        try:
-            b.click(timeout=1000)
-        except Exception:
-            pass
+    while True:
+        for b in pg.locator("button.mantine-Notification-closeButton, .mantine-Notification-root button").all():
+            try:
+                b.click(timeout=1000)
+            except Exception:
+                pass
+        time.sleep(0.4)  # the close animation
+        if not pg.locator(".mantine-Notification-root").filter(visible=True).count() or time.monotonic() > deadline:
+            return
 
 
 def number_box(pg: Any, label: str) -> Any:
