@@ -251,7 +251,12 @@ class RodsOverlay:
                     h.visible = True
 
     def _show(self, solved: RodState, u: PoseUpdate) -> None:
-        """The knee slider's read-out, the active set and the table of every rod (text thread)."""
+        """The knee slider's read-out, the active set and the table of every rod (text thread).
+
+        The slider reads the session's latest pose, not ``u``: a knee drag between the pose this was
+        queued for and the flush must not be overwritten by the older value.
+        """
+        u = self.s.last or u
         if self.knee is not None and u.source != "joints":
             self._sync = True
             try:

@@ -195,3 +195,24 @@ def test_glb_cache_gives_trimeshs_export_and_tells_meshes_apart():
     assert moved != first
     m.visual.face_colors = (10, 20, 30, 255)
     assert glb_bytes(m) not in (first, moved)
+
+
+def test_a_knee_drag_before_the_text_flush_keeps_the_knee_slider(tab):
+    """The text thread took a pose's read-out and waits for the lock; a knee drag then wins (no stale value)."""
+    import threading
+    import time
+
+    s, rods = tab.session, tab.panels.rods
+    tab.panels.pose.target_sliders["height"].value = 0.70  # queues the read-out of this pose's leg length
+    with s.lock:  # the pose path is busy; the text thread takes what is queued and waits for the lock
+        flusher = threading.Thread(target=s.flush)
+        flusher.start()
+        deadline = time.monotonic() + 10.0
+        while s._pending and time.monotonic() < deadline:  # white box: wait until the flush has taken its work
+            time.sleep(0.005)
+        assert not s._pending, "the flush did not take the queued read-out"
+        dragged = s.q[3] - 0.3
+        rods.knee.value = dragged  # the user's drag, before that read-out is drawn
+    flusher.join(10.0)
+    assert s.q[3] == pytest.approx(dragged, abs=1e-12)
+    assert rods.knee.value == pytest.approx(dragged, abs=1e-12)
