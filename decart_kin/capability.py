@@ -40,7 +40,7 @@ import numpy as np
 from .conventions import ACTUATED_JOINTS, ANKLE_FRAME, SOLE_FRAME
 from .design import Design
 from .errors import InvalidInput
-from .polytope import slab_polytope
+from .polytope import MAX_SLABS, slab_polytope
 from .rotations import cross
 
 Leg = Literal["decart", "serial"]
@@ -296,13 +296,19 @@ def force_polytope(jacobian: np.ndarray, torque_limits_nm: np.ndarray, cap_n: fl
 
     J = np.asarray(jacobian, dtype=float)
     tau = np.asarray(torque_limits_nm, dtype=float)
+    if J.ndim != 2 or J.shape[0] != 3 or tau.shape != (J.shape[1],):
+        raise InvalidInput(f"force_polytope: expected J (3, n) and torque limits (n,), got {J.shape} and {tau.shape}")
+    bad = np.flatnonzero(~(np.isfinite(tau) & (tau > 0.0)))
+    if len(bad) or not np.all(np.isfinite(J)):
+        which = f"torque_limits_nm[{int(bad[0])}] = {float(tau[bad[0]])!r}" if len(bad) else "J has a non-finite entry"
+        raise InvalidInput(f"force_polytope: {which}; torque limits must be finite and > 0 N·m")
     keep = np.linalg.norm(J, axis=0) > _RANK_TOL
     cols = J[:, keep].T  # (m, 3) the moving joints' columns
     owner = np.repeat(np.flatnonzero(keep), 2)
     rows = np.empty((2 * len(cols), 4))
     rows[0::2, :3], rows[1::2, :3] = cols, -cols
     rows[:, 3] = -np.repeat(tau[keep], 2)
-    if len(cols) >= 3:  # the common case, in plain floats (decart_kin.polytope); qhull below when it is capped
+    if 3 <= len(cols) <= MAX_SLABS:  # the common case, in plain floats; qhull below when capped or undecided
         slabs = slab_polytope([(c[0], c[1], c[2]) for c in cols.tolist()], tau[keep].tolist())
         if slabs is not None and max(max(abs(x) for x in v) for v in slabs[0]) <= cap_n:
             return ForcePolytope(vertices_n=np.array(slabs[0]), faces=np.array(slabs[1], dtype=np.int64).reshape(-1, 3),

@@ -16,9 +16,9 @@ import math
 
 Vec = tuple[float, float, float]
 
-ACTIVE_TOL = 1e-7  #: a vertex within this (relative to the bound) of a slab face lies on it
 INSIDE_TOL = 1e-9  #: a candidate outside a slab by more than this (relative) is not a vertex
 SINGULAR_TOL = 1e-9  #: three normals whose |det| / (|a||b||c|) is below this meet in no single point
+MAX_SLABS = 8  #: more slabs than this: qhull (the triplets grow as m^3, the checks as m^4)
 
 
 def _cross(a: Vec, b: Vec) -> Vec:
@@ -30,14 +30,21 @@ def _dot(a: Vec, b: Vec) -> float:
 
 
 def slab_polytope(normals: list[Vec], bounds: list[float]) -> tuple[list[Vec], list[tuple[int, int, int]]] | None:
-    """(vertices, outward triangles) of ``{f : |normals[i] · f| ≤ bounds[i]}``; None when it is unbounded.
+    """(vertices, outward triangles) of ``{f : |normals[i] · f| ≤ bounds[i]}``, or None to leave it to qhull.
 
-    Unbounded: no three normals are independent. ``bounds`` must be > 0 (the origin inside).
-    Coinciding vertices (more than three faces through a point) come out once.
+    Args:
+        normals: the slabs' normals (the foot-point Jacobian's columns of the joints that move it) [m/rad].
+        bounds: each slab's half-width ``b_i > 0`` (the joint's torque limit) [N·m].
+
+    Returns:
+        The distinct vertices [N] and the triangles (vertex indices, wound outward); None when the set
+        is unbounded (no three independent normals) or the faces do not close into one surface (nearly
+        coinciding faces or ill-conditioned corners, where rounding decides): the caller then uses qhull.
     """
     m = len(normals)
     norms = [math.sqrt(_dot(n, n)) for n in normals]
     verts: list[Vec] = []
+    planes: list[set[int]] = []  #: per vertex, the faces (2 l for +n_l, 2 l + 1 for -n_l) it was built on
     size = 0.0
     for i, j, k in itertools.combinations(range(m), 3):
         ni, nj, nk = normals[i], normals[j], normals[k]
@@ -54,33 +61,45 @@ def slab_polytope(normals: list[Vec], bounds: list[float]) -> tuple[list[Vec], l
                  a * cjk[2] + b * cki[2] + c * cij[2])
             if all(abs(_dot(normals[l], f)) <= bounds[l] * (1.0 + INSIDE_TOL) for l in range(m)):
                 verts.append(f)
+                planes.append({2 * i + (si < 0), 2 * j + (sj < 0), 2 * k + (sk < 0)})
                 size = max(size, abs(f[0]), abs(f[1]), abs(f[2]))
     if not verts:
         return None
     tol = 1e-9 * max(size, 1.0)
     unique: list[Vec] = []
-    for v in verts:
-        if all(abs(v[0] - u[0]) > tol or abs(v[1] - u[1]) > tol or abs(v[2] - u[2]) > tol for u in unique):
+    on: list[set[int]] = []
+    for v, p in zip(verts, planes, strict=True):
+        for u, q in zip(unique, on, strict=True):
+            if abs(v[0] - u[0]) <= tol and abs(v[1] - u[1]) <= tol and abs(v[2] - u[2]) <= tol:
+                q |= p  # the same corner from another triple of faces (more than three faces meet there)
+                break
+        else:
             unique.append(v)
+            on.append(set(p))
     tris: list[tuple[int, int, int]] = []
     seen: set[tuple[int, ...]] = set()
-    for l, s in itertools.product(range(m), (1.0, -1.0)):
-        n = (s * normals[l][0], s * normals[l][1], s * normals[l][2])  # outward normal of this face
-        on = [i for i, v in enumerate(unique) if _dot(n, v) >= bounds[l] * (1.0 - ACTIVE_TOL)]
-        if len(on) < 3 or tuple(on) in seen:  # no face here, or a face another slab already gave (same plane)
+    for face in range(2 * m):
+        l, s = face // 2, (-1.0 if face % 2 else 1.0)
+        ids = tuple(i for i, p in enumerate(on) if face in p)
+        if len(ids) < 3 or ids in seen:  # no face here, or a face another slab already gave (the same plane)
             continue
-        seen.add(tuple(on))
-        cx = sum(unique[i][0] for i in on) / len(on)
-        cy = sum(unique[i][1] for i in on) / len(on)
-        cz = sum(unique[i][2] for i in on) / len(on)
-        u = (unique[on[0]][0] - cx, unique[on[0]][1] - cy, unique[on[0]][2] - cz)
+        seen.add(ids)
+        n = (s * normals[l][0], s * normals[l][1], s * normals[l][2])  # outward normal of this face
+        cx = sum(unique[i][0] for i in ids) / len(ids)
+        cy = sum(unique[i][1] for i in ids) / len(ids)
+        cz = sum(unique[i][2] for i in ids) / len(ids)
+        u = (unique[ids[0]][0] - cx, unique[ids[0]][1] - cy, unique[ids[0]][2] - cz)
         w = _cross(n, u)  # (u, w) span the face, counter-clockwise seen from outside (along n)
         ang = {i: math.atan2(_dot(w, (unique[i][0] - cx, unique[i][1] - cy, unique[i][2] - cz)),
                              _dot(u, (unique[i][0] - cx, unique[i][1] - cy, unique[i][2] - cz)) * norms[l])
-               for i in on}
-        ring = sorted(on, key=ang.__getitem__)
+               for i in ids}
+        ring = sorted(ids, key=ang.__getitem__)
         tris.extend((ring[0], ring[t], ring[t + 1]) for t in range(1, len(ring) - 1))
+    edges = [(a, b) for t in tris for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0]))]
+    directed = set(edges)
+    if not tris or len(directed) != len(edges) or any((b, a) not in directed for a, b in directed):
+        return None  # not one closed surface: rounding decided a corner or a face
     return unique, tris
 
 
-__all__ = ["ACTIVE_TOL", "INSIDE_TOL", "SINGULAR_TOL", "slab_polytope"]
+__all__ = ["INSIDE_TOL", "MAX_SLABS", "SINGULAR_TOL", "slab_polytope"]

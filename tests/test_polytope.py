@@ -95,3 +95,48 @@ def test_force_polytopes_of_both_legs_match_qhull(leg):
         _check(J[:, keep].T, tau[keep], P.vertices_n, P.faces)
         checked += 1
     assert checked >= 25
+
+
+def _closed_volume(V: np.ndarray, F: np.ndarray) -> float:
+    edges = [(int(t[i]), int(t[(i + 1) % 3])) for t in F for i in range(3)]
+    directed = set(edges)
+    assert len(directed) == len(edges) and all((j, i) in directed for i, j in directed), "not a closed surface"
+    a, b, c = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
+    return float(np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6.0)
+
+
+def test_nearly_coinciding_or_ill_conditioned_slabs_still_give_qhulls_polytope():
+    """Faces 1e-7 apart, or corners from nearly parallel normals: a closed surface of qhull's volume (found in review).
+
+    Before: face membership used a looser tolerance than the vertices, so two nearly coinciding faces took
+    each other's corners (24 overlapping triangles, volume 8.667 for a cube of 8).
+    """
+    J = np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1e-7]], float).T
+    P = force_polytope(J, np.array([1.0, 1.0, 1.0, 1.0 + 5e-8]))
+    assert _closed_volume(P.vertices_n, P.faces) == pytest.approx(ConvexHull(P.vertices_n).volume, rel=1e-9)
+    assert _closed_volume(P.vertices_n, P.faces) == pytest.approx(8.0, rel=1e-6)
+    checked = 0
+    for _ in range(100):
+        cols = RNG.normal(size=(4, 3))
+        cols[3] = cols[2] + 1e-7 * RNG.normal(size=3)  # nearly the same slab twice
+        tau = RNG.uniform(0.5, 3.0, 4) * (1e-4 if checked % 2 else 1.0)
+        P = force_polytope(cols.T, tau, cap_n=1e12)
+        ref = _qhull_vertices(cols, tau)
+        assert _closed_volume(P.vertices_n, P.faces) == pytest.approx(ConvexHull(ref).volume, rel=1e-6)
+        checked += 1
+    assert checked == 100
+
+
+def test_many_slabs_go_to_qhull_and_bad_limits_are_refused():
+    cols = RNG.normal(size=(40, 3))
+    tau = RNG.uniform(0.5, 3.0, 40)
+    P = force_polytope(cols.T, tau)
+    assert _closed_volume(P.vertices_n, P.faces) == pytest.approx(ConvexHull(_qhull_vertices(cols, tau)).volume,
+                                                                    rel=1e-9)
+    from decart_kin.errors import InvalidInput
+
+    for bad in (0.0, -1.0, float("nan"), float("inf")):
+        t = tau[:4].copy()
+        t[2] = bad
+        with pytest.raises(InvalidInput, match=r"torque_limits_nm\[2\].*> 0"):
+            force_polytope(cols[:4].T, t)
