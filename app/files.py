@@ -35,6 +35,8 @@ def model_file(design: Design, kind: FileKind) -> tuple[str, bytes]:
         data = mjcf_bytes(design, "decart")
     elif kind == "serial_mjcf":
         data = mjcf_bytes(design, "serial")
-    else:
+    elif kind == "design":
         data = dumps(design).encode()
+    else:
+        raise ValueError(f"file kind {kind!r} is not one of urdf, serial, mjcf, serial_mjcf, design")
     return file_name(design, kind), data

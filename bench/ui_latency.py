@@ -50,8 +50,8 @@ def _cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def _settle(state, timeout_s: float = 60.0) -> float:
-    """Wait until the tab's pool of FAST workers has started and gone idle; the seconds it took.
+def _settle(state, timeout_s: float = 60.0) -> tuple[float, bool]:
+    """Wait until the tab's pool of FAST workers has started and gone idle: (seconds it took, whether it did).
 
     A new tab starts its worker processes, and their imports take both cores for a few seconds:
     a pose timed then measures that start, not the pose path. Idle: the workers used under 10 ms
@@ -61,14 +61,15 @@ def _settle(state, timeout_s: float = 60.0) -> float:
     jobs = state.jobs
     while len(jobs.worker_pids()) < jobs.limits.workers and time.monotonic() - t0 < timeout_s:
         time.sleep(0.05)
+    started = len(jobs.worker_pids()) >= jobs.limits.workers
     last = sum(_cpu_s(p) for p in jobs.worker_pids())
-    while time.monotonic() - t0 < timeout_s:
+    while started and time.monotonic() - t0 < timeout_s:
         time.sleep(0.5)
         now = sum(_cpu_s(p) for p in jobs.worker_pids())
         if now - last < 0.01:
-            break
+            return time.monotonic() - t0, True
         last = now
-    return time.monotonic() - t0
+    return time.monotonic() - t0, False
 
 
 def main() -> int:
@@ -91,7 +92,7 @@ def main() -> int:
         state = ExplorerState()
         session = Session(server, state)
         panels = build_panels(session)
-        settle_s = _settle(state)  # a tab as a user has it: its FAST workers started and idle
+        settle_s, settled = _settle(state)  # a tab as a user has it: its FAST workers started and idle
         pose, teach = panels.pose, panels.teach
         height, x = pose.target_sliders["height"], pose.target_sliders["x"]
         rng = np.random.default_rng(0)
@@ -116,7 +117,7 @@ def main() -> int:
         teach.cap_view.value = "Velocity ellipsoid"
         ms_cap, _ = run()
         caps_drawn = sorted(teach.scene.capability.q)
-        teach.cap_view.value = "Force polytope"  # both legs' force polytopes (qhull) instead
+        teach.cap_view.value = "Force polytope"  # both legs' force polytopes instead
         ms_force, _ = run()
         teach.cap_view.value = "None"
         teach.show_serial.value = False
@@ -150,6 +151,7 @@ def main() -> int:
         "what": "pose slider callback -> scene update queued (IK + rods + leg + overlays + GUI), server side",
         "n": len(ms),
         "settle_s": round(settle_s, 2),
+        "settled": settled,
         "p50_ms": round(float(np.percentile(ms, 50)), 3),
         "p95_ms": round(float(np.percentile(ms, 95)), 3),
         "max_ms": round(float(ms.max()), 3),
@@ -171,7 +173,8 @@ def main() -> int:
     }
     print(f"pose slider -> scene update: p50 {out['p50_ms']:.2f} ms, p95 {out['p95_ms']:.2f} ms over {out['n']} updates"
           " (rods, labels, gears, 4-bar, axis on)"
-          f"; timed after the tab settled ({out['settle_s']:.1f} s)")
+          + (f"; timed after the tab settled ({out['settle_s']:.1f} s)" if settled
+             else f"; WARNING: the tab's FAST workers did not settle within {out['settle_s']:.0f} s"))
     print(f"  + capability views (both legs' velocity ellipsoids, DecARt-S by IK): "
           f"p50 {out['capability_p50_ms']:.2f} ms, p95 {out['capability_p95_ms']:.2f} ms")
     print(f"  + capability views (both legs' force polytopes, DecARt-S by IK): "

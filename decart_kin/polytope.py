@@ -14,19 +14,13 @@ from __future__ import annotations
 import itertools
 import math
 
-Vec = tuple[float, float, float]
+from .vec3 import Vec, cross, dot
 
 INSIDE_TOL = 1e-9  #: a candidate outside a slab by more than this (relative) is not a vertex
 SINGULAR_TOL = 1e-9  #: three normals whose |det| / (|a||b||c|) is below this meet in no single point
 MAX_SLABS = 8  #: more slabs than this: qhull (the triplets grow as m^3, the checks as m^4)
 
 
-def _cross(a: Vec, b: Vec) -> Vec:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _dot(a: Vec, b: Vec) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def slab_polytope(normals: list[Vec], bounds: list[float]) -> tuple[list[Vec], list[tuple[int, int, int]]] | None:
@@ -42,14 +36,14 @@ def slab_polytope(normals: list[Vec], bounds: list[float]) -> tuple[list[Vec], l
         coinciding faces or ill-conditioned corners, where rounding decides): the caller then uses qhull.
     """
     m = len(normals)
-    norms = [math.sqrt(_dot(n, n)) for n in normals]
+    norms = [math.sqrt(dot(n, n)) for n in normals]
     verts: list[Vec] = []
     planes: list[set[int]] = []  #: per vertex, the faces (2 l for +n_l, 2 l + 1 for -n_l) it was built on
     size = 0.0
     for i, j, k in itertools.combinations(range(m), 3):
         ni, nj, nk = normals[i], normals[j], normals[k]
-        cjk, cki, cij = _cross(nj, nk), _cross(nk, ni), _cross(ni, nj)
-        det = _dot(ni, cjk)
+        cjk, cki, cij = cross(nj, nk), cross(nk, ni), cross(ni, nj)
+        det = dot(ni, cjk)
         if abs(det) <= SINGULAR_TOL * norms[i] * norms[j] * norms[k]:
             continue
         bi, bj, bk = bounds[i] / det, bounds[j] / det, bounds[k] / det
@@ -59,7 +53,7 @@ def slab_polytope(normals: list[Vec], bounds: list[float]) -> tuple[list[Vec], l
             a, b, c = si * bi, sj * bj, sk * bk
             f = (a * cjk[0] + b * cki[0] + c * cij[0], a * cjk[1] + b * cki[1] + c * cij[1],
                  a * cjk[2] + b * cki[2] + c * cij[2])
-            if all(abs(_dot(normals[l], f)) <= bounds[l] * (1.0 + INSIDE_TOL) for l in range(m)):
+            if all(abs(dot(normals[l], f)) <= bounds[l] * (1.0 + INSIDE_TOL) for l in range(m)):
                 verts.append(f)
                 planes.append({2 * i + (si < 0), 2 * j + (sj < 0), 2 * k + (sk < 0)})
                 size = max(size, abs(f[0]), abs(f[1]), abs(f[2]))
@@ -89,9 +83,9 @@ def slab_polytope(normals: list[Vec], bounds: list[float]) -> tuple[list[Vec], l
         cy = sum(unique[i][1] for i in ids) / len(ids)
         cz = sum(unique[i][2] for i in ids) / len(ids)
         u = (unique[ids[0]][0] - cx, unique[ids[0]][1] - cy, unique[ids[0]][2] - cz)
-        w = _cross(n, u)  # (u, w) span the face, counter-clockwise seen from outside (along n)
-        ang = {i: math.atan2(_dot(w, (unique[i][0] - cx, unique[i][1] - cy, unique[i][2] - cz)),
-                             _dot(u, (unique[i][0] - cx, unique[i][1] - cy, unique[i][2] - cz)) * norms[l])
+        w = cross(n, u)  # (u, w) span the face, counter-clockwise seen from outside (along n)
+        ang = {i: math.atan2(dot(w, (unique[i][0] - cx, unique[i][1] - cy, unique[i][2] - cz)),
+                             dot(u, (unique[i][0] - cx, unique[i][1] - cy, unique[i][2] - cz)) * norms[l])
                for i in ids}
         ring = sorted(ids, key=ang.__getitem__)
         tris.extend((ring[0], ring[t], ring[t + 1]) for t in range(1, len(ring) - 1))

@@ -15,7 +15,8 @@ from typing import Protocol
 
 import numpy as np
 
-Vec = tuple[float, float, float]
+from .vec3 import Vec, cross, dot
+
 Mat = tuple[Vec, Vec, Vec]  #: rows
 
 
@@ -57,22 +58,16 @@ def _vec(a: np.ndarray) -> Vec:
     return (float(a[0]), float(a[1]), float(a[2]))
 
 
-def _dot(a: Vec, b: Vec) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _cross(a: Vec, b: Vec) -> Vec:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
 def _unit(v: Vec) -> Vec:
-    n = math.sqrt(_dot(v, v))
+    n = math.sqrt(dot(v, v))
     n = n if n > 1e-15 else 1.0
     return (v[0] / n, v[1] / n, v[2] / n)
 
 
 def _mv(M: Mat, v: Vec) -> Vec:
-    return (_dot(M[0], v), _dot(M[1], v), _dot(M[2], v))
+    return (dot(M[0], v), dot(M[1], v), dot(M[2], v))
 
 
 def _t(M: Mat) -> Mat:
@@ -81,9 +76,9 @@ def _t(M: Mat) -> Mat:
 
 def _mm(A: Mat, B: Mat) -> Mat:
     Bt = _t(B)
-    return ((_dot(A[0], Bt[0]), _dot(A[0], Bt[1]), _dot(A[0], Bt[2])),
-            (_dot(A[1], Bt[0]), _dot(A[1], Bt[1]), _dot(A[1], Bt[2])),
-            (_dot(A[2], Bt[0]), _dot(A[2], Bt[1]), _dot(A[2], Bt[2])))
+    return ((dot(A[0], Bt[0]), dot(A[0], Bt[1]), dot(A[0], Bt[2])),
+            (dot(A[1], Bt[0]), dot(A[1], Bt[1]), dot(A[1], Bt[2])),
+            (dot(A[2], Bt[0]), dot(A[2], Bt[1]), dot(A[2], Bt[2])))
 
 
 def _columns(c0: Vec, c1: Vec, c2: Vec) -> Mat:
@@ -129,7 +124,7 @@ def solve_one(
     R = _rpy(float(rpy[0]), float(rpy[1]), float(rpy[2]))
     sole = _mv(R, _vec(g.sole_m))
     ankle = (float(p[0]) - sole[0], float(p[1]) - sole[1], float(p[2]) - sole[2])
-    d = math.sqrt(_dot(ankle, ankle))
+    d = math.sqrt(dot(ankle, ankle))
     K, rho, phi = g.knee_terms
     c = (d * d - K) / (2.0 * rho)
     reach = -1.0 - reach_tol <= c <= 1.0 + reach_tol and d > 1e-9
@@ -144,17 +139,17 @@ def solve_one(
     w_hat = _unit((upper[0] + lower[0], upper[1] + lower[1], upper[2] + lower[2]))
     a_hat = _unit(ankle)
     ey, ex = (0.0, 1.0, 0.0), (1.0, 0.0, 0.0)
-    Bw = _columns(w_hat, ey, _cross(w_hat, ey))
+    Bw = _columns(w_hat, ey, cross(w_hat, ey))
     helper = ey if abs(a_hat[1]) < 0.9 else ex
-    h = _dot(helper, a_hat)
+    h = dot(helper, a_hat)
     pa = _unit((helper[0] - h * a_hat[0], helper[1] - h * a_hat[1], helper[2] - h * a_hat[2]))
-    Ba = _columns(a_hat, pa, _cross(a_hat, pa))
+    Ba = _columns(a_hat, pa, cross(a_hat, pa))
     F0 = _mm(Ba, _t(Bw))
     x = _mv(_mm(F0, Ryk), ex)
     ty = (R[0][1], R[1][1], R[2][1])
-    ax, at = _dot(a_hat, x), _dot(a_hat, ty)
-    A = _dot(x, ty) - ax * at
-    B = _dot(_cross(a_hat, x), ty)
+    ax, at = dot(a_hat, x), dot(a_hat, ty)
+    A = dot(x, ty) - ax * at
+    B = dot(cross(a_hat, x), ty)
     Cc = -ax * at
     r = math.hypot(A, B)
     small = r < 1e-13

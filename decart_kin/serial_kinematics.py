@@ -320,8 +320,10 @@ def serial_ik_one(design: Design, position_m: ArrayLike, rpy_rad: ArrayLike | No
     """
     g = serial_geometry(design)
     p, rpy = targets(position_m, rpy_rad)
-    if p.shape != (3,):
-        raise InvalidInput(f"position_m: expected one target (3,), got shape {p.shape}; use serial_ik for batches")
+    if p.shape != (3,) or rpy.shape != (3,):
+        raise InvalidInput(f"serial_ik_one takes one target: position_m (3,) and rpy_rad (3,), got shapes "
+                           f"{np.shape(position_m)} and {np.shape(rpy_rad) if rpy_rad is not None else None}; "
+                           "use serial_ik for batches")
     q, ok, d, why = solve_one(g, p, rpy, _REACH_TOL, _LIMIT_TOL)
     good = ok & _in_limits(g, q)
     if not good:

@@ -7,16 +7,7 @@ import pytest
 
 from decart_kin.design import default_design
 from decart_kin.errors import InvalidInput, UnreachableTarget
-from decart_kin.serial_ik_one import solve_one
-from decart_kin.serial_kinematics import (
-    _LIMIT_TOL,
-    _REACH_TOL,
-    _solve,
-    serial_fk,
-    serial_geometry,
-    serial_ik,
-    serial_ik_one,
-)
+from decart_kin.serial_kinematics import serial_fk, serial_ik, serial_ik_one
 from decart_kin.serial_kinematics import serial_inverse_kinematics as sik
 
 RNG = np.random.default_rng(31)
@@ -30,20 +21,26 @@ def _targets(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 @pytest.mark.parametrize("thigh", [None, 0.30, 0.45])
 def test_one_target_matches_the_batch_on_random_targets(thigh):
+    """The batch code's angles (unclipped, to 1e-12 rad) and reachability; a refusal for the same reason."""
     d = default_design() if thigh is None else default_design().with_values({"thigh_length": thigh})
-    g = serial_geometry(d)
     p, rpy = _targets(7000)
-    qb, okb, db, whyb = _solve(g, p, rpy)
-    reasons = set()
+    ref = sik(d, p, rpy, on_unreachable="mask", clip=False)
+    kinds = set()
     for i in range(len(p)):
-        q1, ok1, d1, why1 = solve_one(g, p[i], rpy[i], _REACH_TOL, _LIMIT_TOL)
-        assert bool(ok1) == bool(okb[i]) and int(why1) == int(whyb[i]), i
-        assert float(d1) == pytest.approx(float(db[i]), abs=1e-15)
-        if okb[i]:
-            np.testing.assert_allclose(q1, qb[i], atol=1e-12)
-        reasons.add(int(whyb[i]))
-    assert reasons == {0, 1, 2}  # the sample holds reachable targets and both kinds of refusal
-    assert okb.sum() > 500
+        try:
+            q = serial_ik_one(d, p[i], rpy[i])
+        except UnreachableTarget as exc:
+            assert not ref.reachable[i], i
+            with pytest.raises(UnreachableTarget) as one_by_batch:
+                serial_ik(d, p[i], rpy[i])
+            assert str(exc) == str(one_by_batch.value)  # the same reason, word for word
+            kinds.add("orientation" if "orientation" in str(exc) else "range" if "range" in str(exc) else "distance")
+            continue
+        assert ref.reachable[i], i
+        np.testing.assert_allclose(q, ref.q[i], atol=1e-12)
+        kinds.add("reached")
+    assert kinds == {"reached", "distance", "orientation", "range"}  # reachable targets and every kind of refusal
+    assert ref.reachable.sum() > 500
 
 
 def test_one_target_lands_on_its_target_and_refuses_as_serial_ik_does():

@@ -45,10 +45,11 @@ class Animator:
             finished = True
             while not stop.is_set():
                 t = clock() - t0
-                if t > duration_s:
-                    break
-                if frame(min(t, duration_s)) is False:
+                last = t >= duration_s - 1e-9  # the end is drawn once, at duration_s exactly
+                if frame(duration_s if last else t) is False:
                     finished = False
+                    break
+                if last:
                     break
                 # frames on a fixed clock (a frame's own time is not added to the period); when a frame
                 # overran its tick, the next one waits a whole period rather than bursting to catch up

@@ -47,7 +47,9 @@ def glb_bytes(mesh: trimesh.Trimesh) -> bytes:
     h = hashlib.blake2b(digest_size=20)
     colors = visual.vertex_colors if visual.kind == "vertex" else visual.face_colors
     for part in (mesh.vertices, mesh.faces, colors):
-        h.update(np.ascontiguousarray(part).tobytes())
+        a = np.ascontiguousarray(part)
+        h.update(f"{a.dtype.str}{a.shape}".encode())
+        h.update(a.tobytes())
     h.update(str(visual.kind).encode())
     key = h.digest()
     with _glb_lock:

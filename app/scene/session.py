@@ -36,12 +36,6 @@ from .urdf_scene import decart_urdf
 TEXT_HZ = 20.0  #: rate of the deferred text and read-out updates [Hz]
 
 
-def _fk_target(fk: FKResult) -> Target:
-    """The sole target of a pose, from its forward kinematics."""
-    p, rpy = fk.position_m, fk.rpy_rad
-    return Target(float(p[0]), float(p[1]), float(-p[2]), float(rpy[0]), float(rpy[1]), float(rpy[2]))
-
-
 class Session:
     """The explorer of one tab (``target`` is a ``ClientHandle``; the benchmark passes the server)."""
 
@@ -224,7 +218,7 @@ class Session:
                     out.append(c)
                 qt = tuple(out)
             fk = forward_kinematics(self.design, np.array(qt))
-            t = _fk_target(fk)
+            t = Target.from_fk(fk)
             return self.apply(qt, t, not clamped, "; ".join(notes), source, requested=t, clamped=tuple(clamped),
                               fk=fk)
 
@@ -312,11 +306,12 @@ class Session:
             except UnreachableTarget:
                 target = default_target(design)
                 q = target.solve(design)
+            urdf = decart_urdf(design)  # built before the old leg goes, too
             self._end_animation(finished=False)
             self.design = design
             self.design_changes += 1
             self.leg.remove()
-            self.leg = LegView(self.target, decart_urdf(design), "/leg")
+            self.leg = LegView(self.target, urdf, "/leg")
             self._add_ground()
             self.events.publish(DesignChanged(design))
             return self.apply(q, target, True, "", "design")

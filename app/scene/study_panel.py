@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from decart_kin.design import FIELD_MAP, Design
-from decart_kin.errors import DecartError, InvalidInput
+from decart_kin.errors import DecartError, InvalidInput, UnreachableTarget
 from decart_kin.study import LocalPool, StudyInterrupted, run_study, space_from_args
 from decart_kin.study.evaluate import apply_changes
 from decart_kin.study.picture import Picture, render_picture
@@ -206,7 +206,11 @@ class StudyPanel:
         except DecartError as exc:
             self._say(f"Point #{index} cannot be loaded: {exc}")
             return False
-        self.s.set_design(design)
+        try:
+            self.s.set_design(design)
+        except UnreachableTarget as exc:  # no pose to show: the tab keeps its design
+            self._say(f"Point #{index} cannot be shown: {exc}")
+            return False
         self.selected = index
         msg = f"Loaded point #{index}: " + ", ".join(f"{k} = {_fmt(row[k])}" for k in self.keys)
         self._say(msg)

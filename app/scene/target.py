@@ -10,7 +10,7 @@ import numpy as np
 from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.design import Design
 from decart_kin.errors import UnreachableTarget
-from decart_kin.kinematics import forward_kinematics, ik_single
+from decart_kin.kinematics import FKResult, forward_kinematics, ik_single
 
 #: What moved the leg.
 PoseSource = Literal["init", "sliders", "gizmo", "joints", "design", "reset", "animation", "twin", "fast_replay"]
@@ -30,6 +30,12 @@ class Target:
     def solve(self, design: Design) -> tuple[float, ...]:
         """The closed-form IK solution, six actuated joints [rad] (raises UnreachableTarget)."""
         return ik_single(design, self.x, self.y, -self.height, self.roll, self.pitch, self.yaw)
+
+    @classmethod
+    def from_fk(cls, fk: FKResult) -> Target:
+        """The sole target a pose reaches, from its forward kinematics (the sole's position and rpy)."""
+        p, rpy = fk.position_m, fk.rpy_rad
+        return cls(float(p[0]), float(p[1]), float(-p[2]), float(rpy[0]), float(rpy[1]), float(rpy[2]))
 
     def toward(self, other: Target, s: float) -> Target:
         """The target a fraction ``s`` of the way (each coordinate linearly) from this one to ``other``."""
@@ -66,9 +72,7 @@ def default_target(design: Design) -> Target:
     mid = [0.5 * (r.lower + r.upper) for r in ranges]  # when that lands on a singular pose (leg pitch at 90 deg)
     error: UnreachableTarget | None = None
     for q in (nearest_zero, mid):
-        fk = forward_kinematics(design, np.array(q))
-        p, rpy = fk.position_m, fk.rpy_rad
-        neutral = Target(float(p[0]), float(p[1]), float(-p[2]), float(rpy[0]), float(rpy[1]), float(rpy[2]))
+        neutral = Target.from_fk(forward_kinematics(design, np.array(q)))
         try:
             neutral.solve(design)
             return neutral

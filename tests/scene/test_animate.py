@@ -26,7 +26,7 @@ class FakeClock:
 
 @pytest.mark.parametrize("work_s", [0.0, 0.010, 0.030])
 def test_frames_come_on_the_clock_whatever_a_frame_costs(work_s):
-    """30 fps for 1 s: frames at k/30 s (31 of them) when a frame takes 0, 10 or 30 ms (< one period)."""
+    """30 fps for 1 s: frames at k/30 s, the last at 1 s exactly, when a frame takes 0, 10 or 30 ms (< one period)."""
     clock = FakeClock()
     times: list[float] = []
     done = threading.Event()
@@ -38,8 +38,8 @@ def test_frames_come_on_the_clock_whatever_a_frame_costs(work_s):
     a = Animator(clock=clock, wait=clock.wait)
     a.start(frame, duration_s=1.0, fps=30.0, done=lambda _finished: done.set())
     assert done.wait(10.0)
-    assert len(times) in (30, 31)  # k/30 for k = 0..30 (the last may fall a rounding past 1 s)
-    assert times == pytest.approx([k / 30.0 for k in range(len(times))], abs=1e-9)
+    assert len(times) == 31 and times[-1] == 1.0  # k/30 for k = 0..30: the end is drawn, once
+    assert times == pytest.approx([k / 30.0 for k in range(31)], abs=1e-9)
 
 
 def test_a_frame_longer_than_the_period_does_not_make_a_burst():
