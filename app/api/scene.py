@@ -55,6 +55,8 @@ class TabOut(BaseModel):
     refusals: int = Field(description="design changes the Design tab refused")
     design_message: str = Field(description="the Design tab's last confirmation or refusal")
     error: str | None = Field(default=None, description="why this tab could not be read (its other fields empty)")
+    camera: dict[str, list[float]] | None = Field(
+        default=None, description="the browser's camera as it last reported it: position and look_at [m]")
 
 
 class SceneOut(BaseModel):
@@ -96,6 +98,7 @@ def _tab_out(t: TabSnapshot) -> TabOut:
         refusals=t.refusals,
         design_message=t.design_message,
         error=None,
+        camera=None if t.camera is None else {"position": list(t.camera[0]), "look_at": list(t.camera[1])},
     )
 
 

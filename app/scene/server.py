@@ -54,6 +54,7 @@ class TabSnapshot:
         refusals: design changes the Design tab refused. design_message: that tab's last message.
         error: why this tab could not be read (its other fields are then empty); None when it could.
         lesson_step: the lesson step shown (0: none); labels: the texts of the 3D labels shown.
+        camera: (position, look_at) [m] of the browser's camera as it last reported it (None: not known).
     """
 
     client_id: int
@@ -73,6 +74,18 @@ class TabSnapshot:
     error: str | None = None
     lesson_step: int = 0
     labels: tuple[str, ...] = ()
+    camera: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+
+
+def _client_camera(target: object) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+    """(position, look_at) [m] of a tab's browser camera, as the browser last reported it."""
+    if not isinstance(target, viser.ClientHandle):
+        return None
+    cam = target.camera
+    try:
+        return tuple(float(v) for v in cam.position), tuple(float(v) for v in cam.look_at)
+    except AssertionError:  # viser asserts until the browser has reported its camera once
+        return None
 
 
 class ExplorerScene:
@@ -190,6 +203,7 @@ class ExplorerScene:
                 design_message=str(p.design.message.content),
                 lesson_step=p.teach.lesson.step,
                 labels=p.teach.scene.visible_labels(),
+                camera=_client_camera(s.target),
             )
 
     def stop(self) -> None:

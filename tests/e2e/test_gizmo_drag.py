@@ -49,11 +49,19 @@ def _sole(page) -> tuple[float, float, float]:
 
 def test_dragging_the_gizmo_moves_the_foot_target(page, server):
     visible_text(page, "Reachable").wait_for(timeout=20_000)
-    time.sleep(1.0)  # the camera and the gizmo settle
+    box = page.locator("canvas").first.bounding_box()
+    want = tab_camera(box)
+
+    def camera_there() -> bool:  # the browser reports its camera where the projection below assumes it
+        cam = session_of(server, page).get("camera")
+        return bool(cam) and np.allclose(cam["position"], want.position, atol=1e-3) and np.allclose(
+            cam["look_at"], want.look_at, atol=1e-3)
+
+    wait(camera_there, "the browser's camera at the three-quarter preset", timeout_s=60.0)
+    time.sleep(0.3)  # a last frame drawn with it
     before = session_of(server, page)
     req = before["requested"]
     centre = np.array([req["x"], req["y"], -req["height"]])  # the gizmo sits on the sole target
-    box = page.locator("canvas").first.bounding_box()
     c = project(centre, box)
     on_arrow = project(centre + [0.75 * GIZMO_SCALE, 0, 0], box)  # a point on the x (forward) arrow's shaft
     tip = project(centre + [GIZMO_SCALE, 0, 0], box)
