@@ -70,7 +70,7 @@ def rpy_from_rotation(R: ArrayLike) -> np.ndarray:
     return np.stack([roll, pitch, yaw], axis=-1)
 
 
-def rodrigues(axis: np.ndarray, c: np.ndarray, s: np.ndarray) -> np.ndarray:
+def rodrigues(axis: np.ndarray, c: np.ndarray | float, s: np.ndarray | float) -> np.ndarray:
     """(..., 3, 3) rotation by the angle with cosine c and sine s about unit ``axis`` (..., 3)."""
     x, y, z = axis[..., 0], axis[..., 1], axis[..., 2]
     C = 1.0 - c

@@ -30,6 +30,8 @@ from typing import Literal
 import numpy as np
 import yourdfpy
 
+from decart_kin.rotations import rodrigues
+
 from .camera import FOV_RAD, PANEL_FRACTION, CameraView, right_of
 
 Anchor = Literal["center-left", "center-right"]
@@ -81,14 +83,6 @@ class Placed:
     anchor: Anchor
 
 
-def _rot(axis: np.ndarray, a: float) -> np.ndarray:
-    x, y, z = axis / np.linalg.norm(axis)
-    c, s, C = math.cos(a), math.sin(a), 1.0 - math.cos(a)
-    return np.array([[c + x * x * C, x * y * C - z * s, x * z * C + y * s],
-                     [y * x * C + z * s, c + y * y * C, y * z * C - x * s],
-                     [z * x * C - y * s, z * y * C + x * s, c + z * z * C]])
-
-
 def link_frames(urdf: yourdfpy.URDF, values: Mapping[str, float]) -> dict[str, np.ndarray]:
     """Every link's 4x4 pose in the leg's root frame at joint ``values`` [rad] (mimic joints follow their leader).
 
@@ -111,7 +105,8 @@ def link_frames(urdf: yourdfpy.URDF, values: Mapping[str, float]) -> dict[str, n
                 else:
                     a = float(values[j.name])
                 R = np.eye(4)
-                R[:3, :3] = _rot(np.asarray(j.axis, float), a)
+                axis = np.asarray(j.axis, float)
+                R[:3, :3] = rodrigues(axis / np.linalg.norm(axis), math.cos(a), math.sin(a))
                 T = T @ R
             frames[j.child] = frames[j.parent] @ T
         if len(rest) == len(pending):
