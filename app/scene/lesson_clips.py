@@ -19,7 +19,7 @@ from decart_kin.kinematics import forward_kinematics
 from decart_kin.poses import named_poses
 
 from .lesson_steps import Clip
-from .target import default_target
+from .target import standing_pose
 
 SWING_S = 1.5  #: the twin swing's duration [s] (slow enough to follow; FAST's is ~0.2 s)
 SAMPLES = 91
@@ -67,8 +67,8 @@ class ClipData:
 
 
 def _stand(design: Design) -> np.ndarray:
-    """The explorer's standing pose (:func:`~app.scene.target.default_target`)."""
-    return np.array(default_target(design).solve(design))
+    """The explorer's standing pose (:func:`~app.scene.target.standing_pose`)."""
+    return np.array(standing_pose(design)[1])
 
 
 def _twin(design: Design, duration_s: float = SWING_S):

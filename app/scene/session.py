@@ -29,7 +29,7 @@ from .animate import Animator
 from .events import AnimationOwner, AnimationStopped, DesignChanged, EventBus, PoseChanged, SessionClosed
 from .leg import LegView
 from .quaternions import wxyz_from_matrix
-from .target import PoseSource, PoseUpdate, Target, default_target
+from .target import PoseSource, PoseUpdate, Target, standing_pose
 from .theme import UNREACHABLE_RED
 from .urdf_scene import decart_urdf
 
@@ -58,9 +58,8 @@ class Session:
 
         self._add_ground()
         self.leg = LegView(target, decart_urdf(self.design), "/leg")
-        self.requested = default_target(self.design)
+        self.requested, self.q = standing_pose(self.design)
         self.reached = self.requested
-        self.q: tuple[float, ...] = self.requested.solve(self.design)
         self.last: PoseUpdate | None = None
         self.design_changes = 0  #: designs set since the tab opened
         self.design_set_s = 0.0  #: ``time.monotonic()`` when the latest :meth:`set_design` began (before the redraw)
@@ -184,8 +183,7 @@ class Session:
         try:
             best_q = start.solve(self.design)
         except UnreachableTarget:  # the design changed under us: start from its standing pose
-            start = default_target(self.design)
-            best_q = start.solve(self.design)
+            start, best_q = standing_pose(self.design)
         best, lo, hi = start, 0.0, 1.0
         for _ in range(14):
             mid = 0.5 * (lo + hi)
@@ -304,8 +302,7 @@ class Session:
                 target = self.requested
                 q = target.solve(design)
             except UnreachableTarget:
-                target = default_target(design)
-                q = target.solve(design)
+                target, q = standing_pose(design)
             urdf = decart_urdf(design)  # built before the old leg goes, too
             self._end_animation(finished=False)
             self.design = design

@@ -48,7 +48,12 @@ class Target:
 
 
 def default_target(design: Design) -> Target:
-    """A comfortable standing pose, reachable for every design the Design tab accepts.
+    """The sole target of :func:`standing_pose`."""
+    return standing_pose(design)[0]
+
+
+def standing_pose(design: Design) -> tuple[Target, tuple[float, ...]]:
+    """A comfortable standing pose, reachable for every design the Design tab accepts: (target, joints [rad]).
 
     The foot flat under the hip with the ankle at 80 % of the longest reach (at least a quarter of
     the way from the shortest reach to the longest). When the joint ranges leave no flat foot under
@@ -61,8 +66,7 @@ def default_target(design: Design) -> Target:
     lo, hi = design.ankle_reach_m
     flat = Target(height=min(max(0.8 * hi, lo + 0.25 * (hi - lo)), hi) + design.l4)
     try:
-        flat.solve(design)
-        return flat
+        return flat, flat.solve(design)
     except UnreachableTarget:
         pass
     ranges = [design.joints[n] for n in ACTUATED_JOINTS]
@@ -74,8 +78,7 @@ def default_target(design: Design) -> Target:
     for q in (nearest_zero, mid):
         neutral = Target.from_fk(forward_kinematics(design, np.array(q)))
         try:
-            neutral.solve(design)
-            return neutral
+            return neutral, neutral.solve(design)
         except UnreachableTarget as exc:
             error = exc
     raise UnreachableTarget(f"no standing pose for this design: {error}")

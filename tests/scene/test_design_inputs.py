@@ -103,7 +103,11 @@ def test_a_design_without_a_pose_to_show_is_refused_and_nothing_is_replaced(tab,
 
     panel, s = tab.panels.design, tab.session
     before, leg, q = s.design, s.leg, s.q
-    monkeypatch.setattr(session_module, "default_target", lambda _d: Target(height=5.0))
+    def no_stand(d):  # a stand-in standing pose out of reach: solving it raises the IK's own refusal
+        t = Target(height=5.0)
+        return t, t.solve(d)
+
+    monkeypatch.setattr(session_module, "standing_pose", no_stand)
     assert not panel.apply("leg_length.lower", -0.3)  # the kept target is out of reach, the stand-in too
     assert s.design is before and s.leg is leg and s.q == q
     assert "Refused; the design is unchanged" in panel.message.content and "out of reach" in panel.message.content
