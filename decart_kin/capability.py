@@ -286,8 +286,9 @@ def velocity_ellipsoid(jacobian: np.ndarray, speed_limits_radps: np.ndarray) -> 
 def force_polytope(jacobian: np.ndarray, torque_limits_nm: np.ndarray, cap_n: float = FORCE_CAP_N) -> ForcePolytope:
     """The force polytope ``|Jᵀ f| ≤ τ_max`` of ``J`` (3, n) [m/rad] and torque limits (n,) [N·m].
 
-    Vertices and faces by :func:`decart_kin.polytope.slab_polytope` (plain floats); when the set is
-    capped, by :class:`scipy.spatial.HalfspaceIntersection` from the interior point ``f = 0`` and
+    Vertices and faces by :func:`decart_kin.polytope.slab_polytope` (plain floats) for 3 to
+    ``MAX_SLABS`` moving joints; when the set is capped, has more joints, or the plain-float faces do not
+    close, by :class:`scipy.spatial.HalfspaceIntersection` from the interior point ``f = 0`` and
     :class:`scipy.spatial.ConvexHull`. Joints whose column is zero (they cannot push the point) add no row.
     When the rows leave the set unbounded (J loses rank) or reach beyond ``cap_n`` [N], a box of half-width
     ``cap_n`` closes it and ``capped`` is True.
