@@ -32,22 +32,21 @@ import argparse
 import contextlib
 import io
 import json
-import os
 import platform
 import time
 
 import numpy as np
+import psutil  # installed with dask[distributed]; bench/soak.py uses it too
 from _net import free_port  # bench/_net.py (this script's directory is on sys.path)
 
 
 def _cpu_s(pid: int) -> float:
-    """CPU seconds (user + system) a process has used so far, from ``/proc`` (0 when it is gone)."""
+    """CPU seconds (user + system) a process has used so far (0 when it is gone)."""
     try:
-        with open(f"/proc/{pid}/stat") as f:
-            fields = f.read().rsplit(")", 1)[1].split()
-    except OSError:
+        t = psutil.Process(pid).cpu_times()
+    except psutil.NoSuchProcess:
         return 0.0
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    return t.user + t.system
 
 
 def _settle(state, timeout_s: float = 60.0) -> tuple[float, bool]:
