@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 from hypothesis import settings
 
+from decart_kin.fast.peers import PEERS, peer_path
+
 REPO = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("DECART_SHARED", REPO.parent / "shared"))
 
@@ -69,3 +71,12 @@ def manager():
     yield make
     for jm in made:
         jm.shutdown()
+
+
+@pytest.fixture(params=sorted(PEERS))
+def peer(request):
+    """(path, table arguments) of each peer URDF of ``../shared/peers``, one test each; skipped when absent."""
+    path = peer_path(request.param)
+    if path is None:
+        pytest.skip(f"{request.param} absent from ../shared/peers")
+    return path, PEERS[request.param]

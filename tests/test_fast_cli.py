@@ -7,7 +7,7 @@ import json
 import pytest
 
 from decart_kin.cli import main
-from decart_kin.fast.peers import PEERS, peer_path
+from decart_kin.fast.peers import peer_path
 
 KEYS = ("fast_s", "swing_length_m", "apex_m", "walking_velocity_mps", "limiting", "parameters", "trials")
 
@@ -90,12 +90,8 @@ def test_no_passing_duration_exit_1(capsys):
     assert "no swing duration" in err
 
 
-@pytest.mark.parametrize("name", sorted(PEERS))
-def test_urdf_peers(capsys, name):
-    path = peer_path(name)
-    if path is None:
-        pytest.skip(f"{name} absent from ../shared/peers")
-    s = PEERS[name]
+def test_urdf_peers(capsys, peer):
+    path, s = peer
     argv = ["fast", "--urdf", str(path), "--foot-frame", s.foot_frame, "--hip-pitch-joint", s.hip_pitch_joint,
             "--leg-joints", ",".join(s.leg_joints), "--json"]
     rc, out, _ = _run(capsys, argv)

@@ -13,7 +13,6 @@ from hypothesis import strategies as st
 from decart_kin.errors import InvalidInput
 from decart_kin.fast import CubicSwing, FastParams, leg_for_design, swing_geometry
 from decart_kin.fast.leg import leg_from_urdf
-from decart_kin.fast.peers import PEERS, peer_path
 
 
 def _foot(leg, q):
@@ -64,12 +63,8 @@ def test_serial_geometry_same_length(design):
     assert g.swing_length_m == pytest.approx(0.98 * design.leg_length(0.0), abs=1e-6)
 
 
-@pytest.mark.parametrize("name", sorted(PEERS))
-def test_peer_geometry(name):
-    path = peer_path(name)
-    if path is None:
-        pytest.skip(f"{name} model absent from ../shared/peers")
-    p = PEERS[name]
+def test_peer_geometry(peer):
+    path, p = peer
     leg = leg_from_urdf(path, p.foot_frame, p.hip_pitch_joint, p.leg_joints, p.knee_joint)
     assert leg.model.nv == 6
     g = swing_geometry(leg)

@@ -6,15 +6,11 @@ import pytest
 
 from decart_kin.errors import InvalidModelFile
 from decart_kin.fast.leg_guess import guess_leg
-from decart_kin.fast.peers import PEERS, peer_path, peers_dir
+from decart_kin.fast.peers import peers_dir
 
 
-@pytest.mark.parametrize("name", sorted(PEERS))
-def test_peer_guesses_are_the_tables_arguments(name):
-    p = peer_path(name)
-    if p is None:
-        pytest.skip(f"../shared/peers: {name} absent")
-    s = PEERS[name]
+def test_peer_guesses_are_the_tables_arguments(peer):
+    p, s = peer
     g = guess_leg(p)
     assert (g.foot_frame, g.hip_pitch_joint, g.knee_joint) == (s.foot_frame, s.hip_pitch_joint, s.knee_joint)
     assert set(g.leg_joints) == set(s.leg_joints)

@@ -167,12 +167,8 @@ def test_urdf_errors_list_the_names():
         fast_for_urdf(p.parent / "missing.urdf", s.foot_frame, s.hip_pitch_joint, s.leg_joints)
 
 
-@pytest.mark.parametrize("name", sorted(PEERS))
-def test_peer_models_pass(name):
-    path = peer_path(name)
-    if path is None:
-        pytest.skip(f"{name} absent from ../shared/peers")
-    s = PEERS[name]
+def test_peer_models_pass(peer):
+    path, s = peer
     res = fast_for_urdf(path, s.foot_frame, s.hip_pitch_joint, s.leg_joints, s.knee_joint)
     assert res.status == "ok" and 0.05 < res.fast_s < 2.0
     assert res.elapsed_s > 0  # the time itself is a benchmark figure (bench/fast_table.py, estimate_s)
