@@ -151,6 +151,7 @@ class TeachScene:
             for k, v in changes.items():
                 setattr(self.display, k, v)
             disp = self.display
+            was_shown = self.serial.shown
             self.labels.set_visible(disp.labels, self.label_focus)
             if self.serial.labels is not None:
                 self.serial.labels.set_visible(disp.labels, self.label_focus)
@@ -169,6 +170,8 @@ class TeachScene:
             elif not disp.serial and self.serial.shown:
                 self.capability.detach("serial")
                 self.serial.hide()
+            if self.serial.shown != was_shown:  # the view frames the leg(s) now shown (DecARt-S stood off-screen)
+                self.set_camera(self.preset)
             self.capability.set_view(disp.capability, self.s.design)
             if self.s.last is not None:
                 self._capability(self.s.last.q)

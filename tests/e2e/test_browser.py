@@ -11,6 +11,11 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
+from app.scene.camera import preset_view
+from decart_kin import default_design
+
 from .helpers import MARKS, SHOTS, canvas, close_notices, number_box, session_of, visible_text, wait, wait_session
 
 pytestmark = MARKS
@@ -152,6 +157,13 @@ def test_teach_panel_shows_decart_s_beside_and_swings_both(page, server):
     page.get_by_text("Scene", exact=True).first.click(timeout=60_000)  # the Teach tab's folders (issue 12)
     page.get_by_text("Show DecARt-S beside (same sole target)").click(timeout=60_000)
     wait_session(server, page, lambda s: s["teach"]["serial_shown"], "DecARt-S shown beside DecARt")
+    # the camera frames both legs (the three-quarter preset with DecARt-S shown), not DecARt alone
+    box = page.locator("canvas").first.bounding_box()
+    d = default_design()
+    want, _ = preset_view("three_quarter", d.ankle_reach_m[1] + d.l4, True, aspect=box["width"] / box["height"])
+    wait_session(server, page, lambda s: s["camera"] is not None
+                 and np.allclose(s["camera"]["position"], want.position, atol=1e-3)
+                 and np.allclose(s["camera"]["look_at"], want.look_at, atol=1e-3), "the camera framing both legs")
     before = canvas(page)
     page.get_by_text("Try one motor", exact=True).first.click(timeout=60_000)
     page.get_by_role("button", name="Swing both (same foot swing)").click(timeout=60_000)
