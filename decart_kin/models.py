@@ -23,6 +23,7 @@ from .errors import DecartError
 from .paths import REPO_SERIAL_URDF, REPO_URDF
 from .serial_convert import to_serial
 from .urdf_build import build_robot, urdf_bytes
+from .urdf_safe import parse_urdf
 
 __all__ = [
     "REPO_SERIAL_URDF",
@@ -45,8 +46,14 @@ __all__ = [
 
 @functools.lru_cache(maxsize=32)
 def design_urdf(design: Design) -> yourdfpy.URDF:
-    """The DecARt leg of ``design`` as a ``yourdfpy.URDF`` (no scene graph), cached; do not modify it."""
-    return yourdfpy.URDF(robot=build_robot(design), build_scene_graph=False, load_meshes=False)
+    """The DecARt leg of ``design`` as a ``yourdfpy.URDF`` (no scene graph), cached; do not modify it.
+
+    Its numbers are exactly those of the written file (:mod:`decart_kin.xml_numbers`: 12 decimal
+    places), so every model made from it (DecARt-S, Pinocchio, MJCF) is the model of the file a user
+    receives, and ``decart export --serial`` equals ``decart convert-serial`` of ``decart export``.
+    """
+    data = urdf_bytes(build_robot(design))  # no design comment: not a file anybody receives
+    return parse_urdf(data, source=f"design {design.name}")
 
 
 @functools.lru_cache(maxsize=32)

@@ -26,6 +26,7 @@ from . import conventions as C
 from .ankle_limits import ankle_limits_note
 from .design import Design, dumps, loads
 from .errors import InvalidDesign
+from .xml_numbers import round_urdf_numbers
 
 _DESIGN_TAG = "decart-design"
 
@@ -325,6 +326,7 @@ def urdf_bytes(urdf: yourdfpy.URDF | yourdfpy.Robot, design: Design | None = Non
     )
     tree = writer.write_xml()
     root = tree.getroot()
+    round_urdf_numbers(root)  # the same text on every machine (decart_kin.xml_numbers)
     if design is not None:
         text = "".join(line for line in dumps(design).splitlines(True) if not line.startswith("#"))
         if "--" in text:

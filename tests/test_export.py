@@ -97,9 +97,9 @@ def test_export_load_export_is_byte_identical(tmp_path, serial):
 def test_default_export_equals_committed_urdfs(tmp_path):
     a, s = tmp_path / "a.urdf", tmp_path / "s.urdf"
     assert run("export", "-o", str(a)) == 0 and run("export", "--serial", "-o", str(s)) == 0
-    if a.read_bytes() != (ROOT / "urdf" / "decart.urdf").read_bytes():
-        pytest.skip("urdf/decart.urdf is not regenerated for the current default design (not this module's file)")
-    assert s.read_bytes() == (ROOT / "urdf" / "decart_s.urdf").read_bytes()
+    hint = "regenerate: decart urdf -o urdf/decart.urdf && decart convert-serial urdf/decart.urdf -o urdf/decart_s.urdf"
+    assert a.read_bytes() == (ROOT / "urdf" / "decart.urdf").read_bytes(), hint
+    assert s.read_bytes() == (ROOT / "urdf" / "decart_s.urdf").read_bytes(), hint
 
 
 @pytest.mark.parametrize(

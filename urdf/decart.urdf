@@ -107,7 +107,7 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
 -->
   <link name="hip_mount">
     <inertial>
-      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="0.0"/>
       <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
     </inertial>
@@ -125,7 +125,7 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
     <inertial>
       <origin xyz="0.0 0.0 0.045" rpy="0.0 0.0 0.0"/>
       <mass value="1.0"/>
-      <inertia ixx="0.0007145833333333335" ixy="0.0" ixz="0.0" iyy="0.0007145833333333335" iyz="0.0" izz="0.0010125"/>
+      <inertia ixx="0.000714583333" ixy="0.0" ixz="0.0" iyy="0.000714583333" iyz="0.0" izz="0.0010125"/>
     </inertial>
     <visual name="hip_yaw_motor">
       <geometry>
@@ -147,13 +147,13 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
     <inertial>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="1.4"/>
-      <inertia ixx="0.0012920833333333332" ixy="0.0" ixz="8.840419081344954e-21" iyy="0.0014393750000000001" iyz="-1.785943248756557e-20" izz="0.0011477083333333335"/>
+      <inertia ixx="0.001292083333" ixy="0.0" ixz="0.0" iyy="0.001439375" iyz="0.0" izz="0.001147708333"/>
     </inertial>
     <visual name="hip_roll_motor">
       <geometry>
         <cylinder radius="0.045" length="0.06"/>
       </geometry>
-      <origin xyz="-0.03 0.0 0.0" rpy="-0.0 1.5707963267948966 0.0"/>
+      <origin xyz="-0.03 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <material name="motor">
         <color rgba="0.1 0.1 0.12 1.0"/>
       </material>
@@ -178,7 +178,7 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
     <inertial>
       <origin xyz="-0.02 0.0 -0.03" rpy="0.0 0.0 0.0"/>
       <mass value="2.4"/>
-      <inertia ixx="0.00386" ixy="0.0" ixz="0.0" iyy="0.00488" iyz="0.0" izz="0.0029800000000000004"/>
+      <inertia ixx="0.00386" ixy="0.0" ixz="0.0" iyy="0.00488" iyz="0.0" izz="0.00298"/>
     </inertial>
     <visual name="hip_link_housing">
       <geometry>
@@ -209,7 +209,7 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
     <inertial>
       <origin xyz="0.0 0.0 -0.145" rpy="0.0 0.0 0.0"/>
       <mass value="0.5"/>
-      <inertia ixx="0.0035822916666666664" ixy="0.0" ixz="0.0" iyy="0.0035822916666666664" iyz="0.0" izz="0.00015625000000000003"/>
+      <inertia ixx="0.003582291667" ixy="0.0" ixz="0.0" iyy="0.003582291667" iyz="0.0" izz="0.00015625"/>
     </inertial>
     <visual name="thigh_body">
       <geometry>
@@ -231,7 +231,7 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
     <inertial>
       <origin xyz="-0.02 0.0 -0.04" rpy="0.0 0.0 0.0"/>
       <mass value="0.35"/>
-      <inertia ixx="0.0002595833333333334" ixy="0.0" ixz="0.0" iyy="0.00042291666666666666" iyz="0.0" izz="0.00030916666666666663"/>
+      <inertia ixx="0.000259583333" ixy="0.0" ixz="0.0" iyy="0.000422916667" iyz="0.0" izz="0.000309166667"/>
     </inertial>
     <visual name="knee_plate">
       <geometry>
@@ -271,7 +271,7 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
     <inertial>
       <origin xyz="0.0 0.0 0.145" rpy="0.0 0.0 0.0"/>
       <mass value="0.08"/>
-      <inertia ixx="0.0005637916666666667" ixy="0.0" ixz="0.0" iyy="0.0005637916666666667" iyz="0.0" izz="6.25e-06"/>
+      <inertia ixx="0.000563791667" ixy="0.0" ixz="0.0" iyy="0.000563791667" iyz="0.0" izz="6.25e-06"/>
     </inertial>
     <visual name="parallel_bar_body">
       <geometry>
@@ -293,7 +293,7 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
     <inertial>
       <origin xyz="0.0 0.0 -0.145" rpy="0.0 0.0 0.0"/>
       <mass value="0.45"/>
-      <inertia ixx="0.0032240625" ixy="0.0" ixz="0.0" iyy="0.0032240625" iyz="0.0" izz="0.00014062500000000002"/>
+      <inertia ixx="0.0032240625" ixy="0.0" ixz="0.0" iyy="0.0032240625" iyz="0.0" izz="0.000140625"/>
     </inertial>
     <visual name="shin_body">
       <geometry>
@@ -315,7 +315,7 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
     <inertial>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="0.05"/>
-      <inertia ixx="8.000000000000001e-06" ixy="0.0" ixz="0.0" iyy="8.000000000000001e-06" iyz="0.0" izz="8.000000000000001e-06"/>
+      <inertia ixx="8e-06" ixy="0.0" ixz="0.0" iyy="8e-06" iyz="0.0" izz="8e-06"/>
     </inertial>
     <visual name="ankle_cross">
       <geometry>
@@ -331,7 +331,7 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
     <inertial>
       <origin xyz="0.03 0.0 -0.025" rpy="0.0 0.0 0.0"/>
       <mass value="0.55"/>
-      <inertia ixx="0.00048583333333333334" ixy="0.0" ixz="0.0" iyy="0.0023329166666666667" iyz="0.0" izz="0.002589583333333333"/>
+      <inertia ixx="0.000485833333" ixy="0.0" ixz="0.0" iyy="0.002332916667" iyz="0.0" izz="0.002589583333"/>
     </inertial>
     <visual name="foot_body">
       <geometry>
@@ -351,21 +351,21 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
   </link>
   <link name="hip_pitch_axis">
     <inertial>
-      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="0.0"/>
       <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
     </inertial>
   </link>
   <link name="ankle">
     <inertial>
-      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="0.0"/>
       <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
     </inertial>
   </link>
   <link name="sole">
     <inertial>
-      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="0.0"/>
       <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0" iyz="0.0" izz="0.0"/>
     </inertial>
@@ -403,7 +403,7 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
     <child link="knee_link"/>
     <origin xyz="0.0 0.0 -0.29" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit effort="139.0" velocity="20.0" lower="-0.0" upper="1.45"/>
+    <limit effort="139.0" velocity="20.0" lower="0.0" upper="1.45"/>
     <mimic joint="leg_length" multiplier="-1.0" offset="0.0"/>
   </joint>
   <joint name="knee_lower" type="revolute">
@@ -411,7 +411,7 @@ Over the range the rods serve (ankle_roll [-0.6, 0.6], ankle_pitch [-1.6, 0.6] r
     <child link="shin"/>
     <origin xyz="0.0 0.0 -0.08" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit effort="139.0" velocity="20.0" lower="-0.0" upper="1.45"/>
+    <limit effort="139.0" velocity="20.0" lower="0.0" upper="1.45"/>
     <mimic joint="leg_length" multiplier="-1.0" offset="0.0"/>
   </joint>
   <joint name="four_bar" type="revolute">

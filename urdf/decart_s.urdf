@@ -119,7 +119,7 @@ ankle_roll_limit = 0.6  # [rad]
     <inertial>
       <origin xyz="0.0 0.0 0.045" rpy="0.0 0.0 0.0"/>
       <mass value="1.0"/>
-      <inertia ixx="0.0007145833333333335" ixy="0.0" ixz="0.0" iyy="0.0007145833333333335" iyz="0.0" izz="0.0010125"/>
+      <inertia ixx="0.000714583333" ixy="0.0" ixz="0.0" iyy="0.000714583333" iyz="0.0" izz="0.0010125"/>
     </inertial>
     <visual name="hip_yaw_motor">
       <geometry>
@@ -141,13 +141,13 @@ ankle_roll_limit = 0.6  # [rad]
     <inertial>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="1.4"/>
-      <inertia ixx="0.0012920833333333332" ixy="0.0" ixz="8.840419081344954e-21" iyy="0.0014393750000000001" iyz="-1.785943248756557e-20" izz="0.0011477083333333335"/>
+      <inertia ixx="0.001292083333" ixy="0.0" ixz="0.0" iyy="0.001439375" iyz="0.0" izz="0.001147708333"/>
     </inertial>
     <visual name="hip_roll_motor">
       <geometry>
         <cylinder radius="0.045" length="0.06"/>
       </geometry>
-      <origin xyz="-0.03 0.0 0.0" rpy="-0.0 1.5707963267948966 0.0"/>
+      <origin xyz="-0.03 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <material name="motor">
         <color rgba="0.1 0.1 0.12 1.0"/>
       </material>
@@ -170,9 +170,9 @@ ankle_roll_limit = 0.6  # [rad]
   </link>
   <link name="thigh">
     <inertial>
-      <origin xyz="-0.016551724137931035 0.0 -0.060172413793103445" rpy="0.0 0.0 0.0"/>
+      <origin xyz="-0.016551724138 0.0 -0.060172413793" rpy="0.0 0.0 0.0"/>
       <mass value="2.9"/>
-      <inertia ixx="0.02011470545977011" ixy="0.0" ixz="0.0014482758620689654" iyy="0.02130022270114942" iyz="0.0" izz="0.0033017672413793104"/>
+      <inertia ixx="0.02011470546" ixy="0.0" ixz="0.001448275862" iyy="0.021300222701" iyz="0.0" izz="0.003301767241"/>
     </inertial>
     <visual name="hip_link_housing">
       <geometry>
@@ -216,9 +216,9 @@ ankle_roll_limit = 0.6  # [rad]
   </link>
   <link name="shin">
     <inertial>
-      <origin xyz="-0.01159090909090909 0.0 -0.1177840909090909" rpy="0.0 0.0 0.0"/>
+      <origin xyz="-0.011590909091 0.0 -0.117784090909" rpy="0.0 0.0 0.0"/>
       <mass value="0.88"/>
-      <inertia ixx="0.016862366477272725" ixy="0.0" ixz="0.0013853977272727273" iyy="0.017175472537878784" iyz="0.0" izz="0.0006058143939393938"/>
+      <inertia ixx="0.016862366477" ixy="0.0" ixz="0.001385397727" iyy="0.017175472539" iyz="0.0" izz="0.000605814394"/>
     </inertial>
     <visual name="knee_plate">
       <geometry>
@@ -233,7 +233,7 @@ ankle_roll_limit = 0.6  # [rad]
       <geometry>
         <cylinder radius="0.025" length="0.29"/>
       </geometry>
-      <origin xyz="0.0 0.0 -0.22499999999999998" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 0.0 -0.225" rpy="0.0 0.0 0.0"/>
       <material name="shin">
         <color rgba="0.2 0.5 0.85 1.0"/>
       </material>
@@ -248,14 +248,14 @@ ankle_roll_limit = 0.6  # [rad]
       <geometry>
         <cylinder radius="0.025" length="0.29"/>
       </geometry>
-      <origin xyz="0.0 0.0 -0.22499999999999998" rpy="0.0 0.0 0.0"/>
+      <origin xyz="0.0 0.0 -0.225" rpy="0.0 0.0 0.0"/>
     </collision>
   </link>
   <link name="ankle_link">
     <inertial>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <mass value="0.05"/>
-      <inertia ixx="8.000000000000001e-06" ixy="0.0" ixz="0.0" iyy="8.000000000000001e-06" iyz="0.0" izz="8.000000000000001e-06"/>
+      <inertia ixx="8e-06" ixy="0.0" ixz="0.0" iyy="8e-06" iyz="0.0" izz="8e-06"/>
     </inertial>
     <visual name="ankle_cross">
       <geometry>
@@ -271,7 +271,7 @@ ankle_roll_limit = 0.6  # [rad]
     <inertial>
       <origin xyz="0.03 0.0 -0.025" rpy="0.0 0.0 0.0"/>
       <mass value="0.55"/>
-      <inertia ixx="0.00048583333333333334" ixy="0.0" ixz="0.0" iyy="0.0023329166666666667" iyz="0.0" izz="0.002589583333333333"/>
+      <inertia ixx="0.000485833333" ixy="0.0" ixz="0.0" iyy="0.002332916667" iyz="0.0" izz="0.002589583333"/>
     </inertial>
     <visual name="foot_body">
       <geometry>
@@ -336,7 +336,7 @@ ankle_roll_limit = 0.6  # [rad]
     <child link="shin"/>
     <origin xyz="0.0 0.0 -0.35" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit effort="139.0" velocity="20.0" lower="0.0" upper="2.552508478037981"/>
+    <limit effort="139.0" velocity="20.0" lower="0.0" upper="2.552508478038"/>
   </joint>
   <joint name="ankle_roll" type="revolute">
     <parent link="shin"/>
