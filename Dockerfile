@@ -9,6 +9,10 @@ COPY pyproject.toml README.md ./
 COPY decart_kin ./decart_kin
 COPY app ./app
 COPY urdf ./urdf
+# The pinocchio, coal and proxsuite wheels link the system OpenMP runtime (libgomp.so.1), which a slim
+# image lacks: without it `decart serve` dies at start-up with an ImportError.
+RUN apt-get update -qq && apt-get install -y -qq --no-install-recommends libgomp1 >/dev/null \
+ && rm -rf /var/lib/apt/lists/*
 RUN pip install . && useradd --create-home decart
 USER decart
 
