@@ -6,8 +6,7 @@ from typing import Literal
 
 from decart_kin.design import Design, dumps
 from decart_kin.mjcf import mjcf_bytes
-from decart_kin.models import design_urdf_bytes
-from decart_kin.serial import serial_urdf_bytes
+from decart_kin.models import design_urdf_bytes, serial_urdf_bytes
 
 #: What can be downloaded: DecARt's URDF, DecARt-S's URDF, DecARt's or DecARt-S's MJCF, the design file.
 FileKind = Literal["urdf", "serial", "mjcf", "serial_mjcf", "design"]

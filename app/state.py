@@ -10,7 +10,7 @@ import threading
 from collections.abc import Mapping
 
 from decart_kin.design import Design, default_design
-from decart_kin.design_check import check_design, loads_checked
+from decart_kin.design.check import check_design, loads_checked
 
 from .jobs import JobManager
 

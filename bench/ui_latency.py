@@ -121,7 +121,7 @@ def main() -> int:
         teach.cap_view.value = "None"
         teach.show_serial.value = False
         # Lesson animation: frames per second through the session's animator, then the cost of one frame.
-        from app.scene.lesson_steps import STEPS
+        from app.scene.teach.steps import STEPS
 
         lesson = teach.lesson
         lesson.go(next(i for i, st in enumerate(STEPS, start=1) if st.clip == "twin_swing"))
@@ -212,7 +212,7 @@ def fast_path(n: int) -> dict:
 
     from app.jobs import JobLimits, JobManager
     from app.scene.events import LEGS, FastFinished
-    from app.scene.fast_runs import DEBOUNCE_S
+    from app.scene.fast.runs import DEBOUNCE_S
     from app.scene.panels import build_panels
     from app.scene.session import Session
     from app.state import ExplorerState

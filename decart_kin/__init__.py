@@ -17,12 +17,11 @@ _EXPORTS = {
     "design": ("FIELDS", "Design", "default_design", "dumps", "from_dict", "load", "loads", "to_dict"),
     "errors": ("Cancelled", "DecartError", "InvalidDesign", "InvalidInput", "NotADecartLeg", "UnreachableTarget"),
     "kinematics": ("FKResult", "IKResult", "forward_kinematics", "ik_single", "inverse_kinematics", "joint_dict"),
-    "urdf_build": ("build_robot", "build_urdf", "design_from_urdf", "urdf_bytes", "write_urdf"),
+    "urdf": ("build_robot", "build_urdf", "convert_serial_bytes", "design_from_urdf", "parse_urdf", "to_serial",
+             "urdf_bytes", "write_urdf"),
     "models": ("design_urdf_bytes", "pinocchio_model", "serial_pinocchio_model", "serial_urdf", "serial_urdf_bytes"),
     "rods": ("RodLinkage", "RodState", "forward_rods", "rod_jacobian", "solve_rods"),
-    "serial_convert": ("convert_serial_bytes", "to_serial"),
-    "serial_kinematics": ("serial_fk", "serial_ik", "serial_inverse_kinematics"),
-    "urdf_safe": ("parse_urdf",),
+    "serial": ("serial_fk", "serial_ik", "serial_inverse_kinematics"),
     "fast": ("FastParams", "FastResult", "fast_for_design", "fast_for_urdf"),
     "twin_swing": ("TwinSwing", "twin_swing"),
 }
@@ -54,8 +53,15 @@ if TYPE_CHECKING:  # pragma: no cover
     from .kinematics import FKResult, IKResult, forward_kinematics, ik_single, inverse_kinematics, joint_dict  # noqa: F401
     from .models import design_urdf_bytes, pinocchio_model, serial_pinocchio_model, serial_urdf, serial_urdf_bytes  # noqa: F401
     from .rods import RodLinkage, RodState, forward_rods, rod_jacobian, solve_rods  # noqa: F401
-    from .serial_convert import convert_serial_bytes, to_serial  # noqa: F401
-    from .serial_kinematics import serial_fk, serial_ik, serial_inverse_kinematics  # noqa: F401
+    from .serial import serial_fk, serial_ik, serial_inverse_kinematics  # noqa: F401
     from .twin_swing import TwinSwing, twin_swing  # noqa: F401
-    from .urdf_build import build_robot, build_urdf, design_from_urdf, urdf_bytes, write_urdf  # noqa: F401
-    from .urdf_safe import parse_urdf  # noqa: F401
+    from .urdf import (  # noqa: F401
+        build_robot,
+        build_urdf,
+        convert_serial_bytes,
+        design_from_urdf,
+        parse_urdf,
+        to_serial,
+        urdf_bytes,
+        write_urdf,
+    )

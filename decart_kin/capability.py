@@ -170,7 +170,7 @@ def _model(design: Design, leg: Leg):  # -> pinocchio.Model
         from .models import pinocchio_model
 
         return pinocchio_model(design)
-    from .serial import serial_pinocchio_model
+    from .models import serial_pinocchio_model
 
     return serial_pinocchio_model(design)
 
@@ -213,7 +213,7 @@ def leg_joints(leg: Leg) -> tuple[str, ...]:
     """The joint names of ``leg`` in the order of its q vectors."""
     if leg == "decart":
         return tuple(ACTUATED_JOINTS)
-    from .serial import SERIAL_ACTUATED_JOINTS
+    from .conventions import SERIAL_ACTUATED_JOINTS
 
     return tuple(SERIAL_ACTUATED_JOINTS)
 

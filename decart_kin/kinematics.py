@@ -31,10 +31,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .conventions import ACTUATED_JOINTS, MIMIC_JOINTS
-from .design import Design
-from .errors import InvalidInput, UnreachableTarget
-from .reach import (
+from ._ik_targets import (
     as_batch,
     distance_error,
     first_unreachable,
@@ -42,6 +39,9 @@ from .reach import (
     orientation_error,
     targets,
 )
+from .conventions import ACTUATED_JOINTS, MIMIC_JOINTS
+from .design import Design
+from .errors import InvalidInput, UnreachableTarget
 from .rotations import rot_x, rot_y, rot_z, rotation_rpy, rpy_from_rotation
 
 #: The IK forms: the exact closed form, or the paper's equations as printed.

@@ -21,8 +21,7 @@ from .conventions import ACTUATED_JOINTS, SERIAL_ACTUATED_JOINTS, SOLE_FRAME
 from .design import Design
 from .errors import DecartError
 from .paths import REPO_SERIAL_URDF, REPO_URDF
-from .serial_convert import to_serial
-from .urdf_build import build_robot, urdf_bytes
+from .urdf import build_robot, to_serial, urdf_bytes
 
 __all__ = [
     "REPO_SERIAL_URDF",

@@ -107,7 +107,7 @@ class ReachableRegion:
 def _reach_radius(design: Design, leg: Leg) -> float:
     if leg == "decart":
         return design.ankle_reach_m[1] + design.l4
-    from .serial_kinematics import serial_geometry
+    from .serial import serial_geometry
 
     g = serial_geometry(design)
     return g.ankle_reach_m[1] + float(np.linalg.norm(g.sole_m))
@@ -122,7 +122,7 @@ def reachable_mask(design: Design, points_m: np.ndarray, rpy_rad=(0.0, 0.0, 0.0)
     p = np.asarray(points_m, dtype=float)
     rpy = np.broadcast_to(np.asarray(rpy_rad, dtype=float), p.shape)
     if leg == "serial":
-        from .serial_kinematics import serial_ik_reachable
+        from .serial import serial_ik_reachable
 
         return serial_ik_reachable(design, p, rpy)[1]
     from .kinematics import inverse_kinematics

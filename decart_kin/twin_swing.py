@@ -12,7 +12,7 @@ from .design import Design
 from .errors import InvalidInput
 from .fast.swing import CubicSwing
 from .kinematics import inverse_kinematics
-from .serial_kinematics import serial_geometry, serial_ik
+from .serial import serial_geometry, serial_ik
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,7 @@ def design():
 @pytest.fixture(scope="session")
 def urdf_path(tmp_path_factory, design) -> Path:
     """The URDF generated from the default design, written to a temp file (independent of urdf/decart.urdf)."""
-    from decart_kin.urdf_build import write_urdf
+    from decart_kin.urdf import write_urdf
 
     return write_urdf(design, tmp_path_factory.mktemp("urdf") / "decart.urdf")
 

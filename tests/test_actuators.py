@@ -122,8 +122,7 @@ def test_a_design_naming_an_actuator_takes_its_figures_and_round_trips(design):
 def test_motor_mass_is_added_to_the_link_it_sits_on_in_both_legs(design):
     import pinocchio as pin
 
-    from decart_kin.models import pinocchio_model
-    from decart_kin.serial import serial_urdf_bytes
+    from decart_kin.models import pinocchio_model, serial_urdf_bytes
 
     d = _with_motor(design, "leg_length_motor", {"actuator": "mit_mini_cheetah"})
     assert d.leg_mass_kg == pytest.approx(design.leg_mass_kg + 0.48, abs=1e-12)

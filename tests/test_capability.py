@@ -16,7 +16,7 @@ from decart_kin.capability import (
 from decart_kin.design import default_design
 from decart_kin.errors import InvalidInput
 from decart_kin.kinematics import forward_kinematics
-from decart_kin.serial_kinematics import serial_fk
+from decart_kin.serial import serial_fk
 
 D = default_design()
 RNG = np.random.default_rng(12)

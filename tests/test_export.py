@@ -12,9 +12,9 @@ import pinocchio as pin
 import pytest
 
 from decart_kin import cli
+from decart_kin.conventions import KNEE_JOINT
 from decart_kin.design import FIELDS, default_design, load
-from decart_kin.serial import KNEE_JOINT, convert_serial_bytes
-from decart_kin.urdf_build import design_from_urdf
+from decart_kin.urdf import convert_serial_bytes, design_from_urdf
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -15,7 +15,7 @@ def _model(design, serial: bool):
     import pinocchio as pin
 
     if serial:
-        from decart_kin.serial import serial_urdf_bytes
+        from decart_kin.models import serial_urdf_bytes
 
         return pin.buildModelFromXML(serial_urdf_bytes(design).decode())
     from decart_kin.models import pinocchio_model

@@ -181,7 +181,7 @@ def test_a_design_travels_to_the_worker_as_its_fields_and_is_checked_by_digest()
     import dataclasses
     import pickle
 
-    from app.fast_jobs import design_fields, design_from_fields
+    from app.jobs import design_fields, design_from_fields
     from decart_kin.errors import InvalidInput
 
     for design in (default_design(), default_design().with_values({"thigh_mass": 0.71, "thigh_length": 0.31})):

@@ -43,7 +43,7 @@ def test_bad_format_is_a_422_naming_the_valid_ones(client):
 def test_export_tab_offers_the_mjcf_of_its_design():
     from types import SimpleNamespace
 
-    from app.scene.export_panel import ExportPanel
+    from app.scene.export.panel import ExportPanel
     from decart_kin.design import default_design
     from decart_kin.mjcf import mjcf_bytes
 

@@ -13,8 +13,7 @@ from decart_kin.errors import InvalidInput
 
 p = pytest.importorskip("pybullet", reason="pybullet is a test dependency (pip install pybullet)")
 
-from decart_kin.models import pinocchio_sole_pose  # noqa: E402
-from decart_kin.serial import serial_pinocchio_model  # noqa: E402
+from decart_kin.models import pinocchio_sole_pose, serial_pinocchio_model  # noqa: E402
 from decart_kin.sim import load_pybullet  # noqa: E402
 
 MODIFIED = {"thigh_length": 0.33, "knee_link_length": 0.1, "foot_mass": 0.8, "hip_link_mass": 3.0}

@@ -9,7 +9,7 @@ from decart_kin.design import default_design
 from decart_kin.errors import InvalidInput
 from decart_kin.kinematics import forward_kinematics, inverse_kinematics
 from decart_kin.reachable import reachable_region
-from decart_kin.serial_kinematics import serial_fk, serial_ik_reachable
+from decart_kin.serial import serial_fk, serial_ik_reachable
 
 D = default_design()
 STEP = 0.04  # coarse: fast, and the claim does not depend on the step

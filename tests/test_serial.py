@@ -16,21 +16,11 @@ from hypothesis import strategies as st
 
 from decart_kin import cli
 from decart_kin import conventions as C
+from decart_kin.conventions import KNEE_JOINT, SERIAL_ACTUATED_JOINTS
 from decart_kin.design import default_design
 from decart_kin.errors import InvalidInput, NotADecartLeg
-from decart_kin.models import design_urdf_bytes
-from decart_kin.serial import (
-    KNEE_JOINT,
-    SERIAL_ACTUATED_JOINTS,
-    convert_serial_bytes,
-    merge_inertials,
-    parse_urdf,
-    serial_pinocchio_model,
-    serial_urdf_bytes,
-    serial_urdf_path,
-    to_serial,
-)
-from decart_kin.urdf_build import design_from_urdf, urdf_bytes
+from decart_kin.models import design_urdf_bytes, serial_pinocchio_model, serial_urdf_bytes, serial_urdf_path
+from decart_kin.urdf import convert_serial_bytes, design_from_urdf, merge_inertials, parse_urdf, to_serial, urdf_bytes
 
 ROOT = Path(__file__).resolve().parents[1]
 DECART = ROOT / "urdf" / "decart.urdf"

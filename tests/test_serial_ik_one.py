@@ -7,8 +7,8 @@ import pytest
 
 from decart_kin.design import default_design
 from decart_kin.errors import InvalidInput, UnreachableTarget
-from decart_kin.serial_kinematics import serial_fk, serial_ik, serial_ik_one
-from decart_kin.serial_kinematics import serial_inverse_kinematics as sik
+from decart_kin.serial import serial_fk, serial_ik, serial_ik_one
+from decart_kin.serial import serial_inverse_kinematics as sik
 
 RNG = np.random.default_rng(31)
 

@@ -7,10 +7,11 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from decart_kin.conventions import SERIAL_ACTUATED_JOINTS
 from decart_kin.design import default_design
 from decart_kin.errors import InvalidInput, UnreachableTarget
-from decart_kin.serial import SERIAL_ACTUATED_JOINTS, serial_urdf_bytes
-from decart_kin.serial_kinematics import (
+from decart_kin.models import serial_urdf_bytes
+from decart_kin.serial import (
     serial_fk,
     serial_geometry,
     serial_ik,

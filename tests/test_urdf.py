@@ -8,7 +8,7 @@ import yourdfpy
 
 from decart_kin.conventions import ACTUATED_JOINTS, MIMIC_JOINTS
 from decart_kin.errors import InvalidDesign
-from decart_kin.urdf_build import build_robot, design_from_urdf, urdf_bytes
+from decart_kin.urdf import build_robot, design_from_urdf, urdf_bytes
 from tests.conftest import REPO
 
 

@@ -15,8 +15,7 @@ from decart_kin.cli import main
 from decart_kin.design import default_design
 from decart_kin.errors import InvalidInput
 from decart_kin.models import design_urdf_bytes
-from decart_kin.serial import to_serial
-from decart_kin.urdf_safe import parse_urdf, urdf_model_problems, validate_urdf_model
+from decart_kin.urdf import parse_urdf, to_serial, urdf_model_problems, validate_urdf_model
 
 
 def _src() -> str:

@@ -7,7 +7,7 @@ from fastapi.responses import Response
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from decart_kin.design import FIELDS, Design, dumps
-from decart_kin.design_check import check_design, loads_checked
+from decart_kin.design.check import check_design, loads_checked
 
 from ..files import file_name
 from .deps import MAX_TEXT_BYTES, State

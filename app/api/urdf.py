@@ -9,8 +9,7 @@ from fastapi.responses import Response
 from pydantic import Field
 
 from decart_kin.design import Design
-from decart_kin.models import design_urdf_bytes
-from decart_kin.serial import serial_urdf_bytes
+from decart_kin.models import design_urdf_bytes, serial_urdf_bytes
 
 from ..files import file_name
 from .deps import State

@@ -8,16 +8,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .compare_panel import ComparePanel
-from .design_panel import DesignPanel
-from .export_panel import ExportPanel
-from .fast_panel import FastPanel
-from .named_poses_box import NamedPosesBox
-from .pose_panel import PosePanel
-from .rods_overlay import RodsOverlay
+from .compare.panel import ComparePanel
+from .design.panel import DesignPanel
+from .export.panel import ExportPanel
+from .fast.panel import FastPanel
+from .pose.named_poses import NamedPosesBox
+from .pose.panel import PosePanel
+from .rods.overlay import RodsOverlay
 from .session import Session
-from .study_panel import StudyPanel
-from .teach import TeachPanel
+from .study.panel import StudyPanel
+from .teach.panel import TeachPanel
 
 INTRO = (
     "**DecARt leg explorer.** Drag the gizmo on the foot or move the sliders: the closed-form IK "

@@ -27,11 +27,11 @@ from decart_kin.kinematics import FKResult, forward_kinematics, rpy_from_rotatio
 from ..state import ExplorerState
 from .animate import Animator
 from .events import AnimationOwner, AnimationStopped, DesignChanged, EventBus, PoseChanged, SessionClosed
-from .leg import LegView
 from .quaternions import wxyz_from_matrix
 from .target import PoseSource, PoseUpdate, Target, standing_pose
 from .theme import UNREACHABLE_RED
-from .urdf_scene import decart_urdf
+from .views.leg import LegView
+from .views.urdf_scene import decart_urdf
 
 TEXT_HZ = 20.0  #: rate of the deferred text and read-out updates [Hz]
 

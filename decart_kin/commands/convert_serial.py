@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 from ..errors import InvalidInput
-from ..serial import convert_serial_bytes
+from ..urdf import convert_serial_bytes
 
 
 def register(sub: argparse._SubParsersAction) -> None:

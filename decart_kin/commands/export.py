@@ -28,11 +28,11 @@ import re
 import sys
 from pathlib import Path
 
+from ..conventions import SERIAL_SUFFIX
 from ..design import FIELD_MAP, FIELDS, Design, default_design, dumps, load
 from ..errors import InvalidDesign, InvalidInput
-from ..models import design_urdf_bytes
-from ..serial import SERIAL_SUFFIX, serial_urdf_bytes
-from ..urdf_build import design_from_urdf
+from ..models import design_urdf_bytes, serial_urdf_bytes
+from ..urdf import design_from_urdf
 from ._common import print_json
 
 #: Output formats of ``decart export``.

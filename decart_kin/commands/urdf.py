@@ -18,7 +18,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``decart urdf`` with parsed arguments; returns the exit status."""
-    from ..urdf_build import build_robot, urdf_bytes
+    from ..urdf import build_robot, urdf_bytes
     design = design_of(args)
     data = urdf_bytes(build_robot(design), design)
     if args.output:

@@ -134,7 +134,7 @@ def _design_leg_cached(design, serial: bool, foot_frame: str) -> LegSpec:
     pin = pinocchio_module()
     if serial:
         try:
-            from ..serial import serial_urdf_bytes
+            from ..models import serial_urdf_bytes
         except ImportError as exc:  # pragma: no cover - until decart_kin.serial lands
             raise DecartError(f"DecARt-S is not available: decart_kin.serial cannot be imported ({exc})") from None
         model = pin.buildModelFromXML(serial_urdf_bytes(design).decode(), mimic=True)

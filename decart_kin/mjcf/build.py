@@ -22,7 +22,7 @@ import mujoco
 from ..conventions import ACTUATED_JOINTS, JOINT_MOTOR, MOTORS
 from ..design import Design, dumps, loads
 from ..errors import InvalidDesign
-from ..urdf_build import build_robot, design_comment
+from ..urdf import build_robot, design_comment
 from .linkage import add_knee, add_rods
 from .tree import add_tree
 
@@ -57,7 +57,7 @@ def motor_joints(variant: Variant) -> dict[str, str]:
     """
     if variant == "decart":
         return dict(DECART_MOTOR_JOINTS)
-    from ..serial import SERIAL_ACTUATED_JOINTS
+    from ..conventions import SERIAL_ACTUATED_JOINTS
 
     joints = dict(zip(ACTUATED_JOINTS, SERIAL_ACTUATED_JOINTS, strict=True))
     return {JOINT_MOTOR[j]: joints[j] for j in ACTUATED_JOINTS}
@@ -113,7 +113,8 @@ def build_spec(design: Design, variant: Variant = "decart") -> mujoco.MjSpec:
             raise InvalidDesign(["rods: the MJCF model needs the [rods] section (the ankle linkage)"])
         add_rods(spec, tree, design, LOOP_SOLREF, LOOP_SOLIMP)
     elif variant == "serial":
-        from ..serial import parse_urdf, serial_urdf_bytes
+        from ..models import serial_urdf_bytes
+        from ..urdf import parse_urdf
 
         robot = parse_urdf(serial_urdf_bytes(design), source=f"design {design.name}").robot
         spec.modelname = robot.name

@@ -1,11 +1,12 @@
 """The closed-chain ankle rod linkage: inverse, forward, Jacobian, loads (batch-first numpy).
 
-Modules: :mod:`.results` (typed results, rod names), :mod:`.inputs` (input checks),
-:mod:`.geometry` (the closed-form loop), :mod:`.statics` (loads), :mod:`.solve`
-(inverse solvers), :mod:`.forward` (forward solve), :mod:`.validation` (loop closure and
-dead centres), :mod:`.linkage` (:class:`RodLinkage`, the object the design builds).
+This module is the package's public face. The parts are private modules: ``_dimensions`` (the
+design's ``[rods]`` section, :class:`RodGeometry`), ``_results`` (typed results, rod names),
+``_inputs`` (input checks), ``_geometry`` (the closed-form loop), ``_statics`` (loads), ``_solve``
+(inverse solvers), ``_forward`` (forward solve), ``_validation`` (loop closure and dead centres),
+``_linkage`` (:class:`RodLinkage`, the object the design builds).
 
-Geometry (``docs/rods.md`` has the figure; parameters in :class:`~decart_kin.rods_geometry.RodGeometry`).
+Geometry (``docs/rods.md`` has the figure; parameters in :class:`RodGeometry`).
 Each ankle motor drives one channel, channel ``a`` in the plane y = +w, ``b`` in y = -w:
 
 1. **thigh rods** (hip link -> knee link): the motor's double crank (two arms, front and
@@ -41,10 +42,11 @@ are statically determinate: their forces follow from the ankle torque alone.
 
 from __future__ import annotations
 
-from .forward import forward_rods
-from .geometry import LinkageCore, wrap_angle
-from .linkage import HasLinkage, RodLinkage, linkage_of
-from .results import (
+from ._dimensions import RodGeometry
+from ._forward import forward_rods
+from ._geometry import LinkageCore, wrap_angle
+from ._linkage import HasLinkage, RodLinkage, linkage_of
+from ._results import (
     DEAD_CENTRE_LIMIT_RAD,
     MOTOR_NAMES,
     N_RODS,
@@ -60,8 +62,8 @@ from .results import (
     RodStage,
     RodState,
 )
-from .solve import check_rods, inverse_motor_angles, linkage_core, rod_jacobian, solve_rods, working_range
-from .validation import WorkingRange
+from ._solve import check_rods, inverse_motor_angles, linkage_core, rod_jacobian, solve_rods, working_range
+from ._validation import WorkingRange
 
 __all__ = [
     "DEAD_CENTRE_LIMIT_RAD",
@@ -76,6 +78,7 @@ __all__ = [
     "LinkageCore",
     "PairStage",
     "RodForward",
+    "RodGeometry",
     "RodJacobian",
     "RodLinkage",
     "RodSet",

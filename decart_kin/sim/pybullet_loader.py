@@ -23,7 +23,7 @@ from typing import Any, Final
 
 from ..design import Design
 from ..errors import InvalidInput
-from ..serial import parse_urdf
+from ..urdf import parse_urdf
 
 #: Error reduction parameter of the gear constraints (PyBullet's default is 0.2, which leaves ~1 mm at the sole).
 GEAR_ERP: Final = 0.8
@@ -97,7 +97,7 @@ class PyBulletLeg:
 def _urdf_path(source: Design | str | Path, serial: bool) -> Path:
     if isinstance(source, Design):
         if serial:
-            from ..serial import serial_urdf_path
+            from ..models import serial_urdf_path
 
             return serial_urdf_path(source)
         from ..models import design_urdf_path

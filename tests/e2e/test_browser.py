@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 from app.scene.camera import preset_view
-from decart_kin import default_design
+from decart_kin.design import default_design
 
 from .helpers import MARKS, SHOTS, canvas, close_notices, number_box, session_of, visible_text, wait, wait_session
 

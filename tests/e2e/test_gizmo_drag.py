@@ -17,7 +17,8 @@ import time
 import numpy as np
 
 from app.scene.camera import CameraView, preset_view
-from decart_kin import default_design, forward_kinematics
+from decart_kin.design import default_design
+from decart_kin.kinematics import forward_kinematics
 
 from .helpers import MARKS, SHOTS, screen_point, session_of, visible_text, wait
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import time
 
-from app.scene.lesson_clips import build_clip
-from app.scene.lesson_steps import STEPS, screenshot_name
+from app.scene.teach.clips import build_clip
+from app.scene.teach.steps import STEPS, screenshot_name
 from decart_kin.design import default_design
 from decart_kin.poses import named_poses
 

@@ -22,9 +22,9 @@ def test_the_bus_delivers_an_event_to_its_type_and_base_types_only():
 
 
 def test_teach_swing_runs_the_twin_and_the_serial_leg_follows_its_frames(tab, wait_for):
+    from decart_kin.conventions import SERIAL_ACTUATED_JOINTS
     from decart_kin.kinematics import forward_kinematics
-    from decart_kin.serial import SERIAL_ACTUATED_JOINTS
-    from decart_kin.serial_kinematics import serial_fk
+    from decart_kin.serial import serial_fk
 
     s, teach = tab.session, tab.panels.teach
     frames: list[AnimationFrame] = []

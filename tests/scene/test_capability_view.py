@@ -6,9 +6,9 @@ import threading
 
 import numpy as np
 
-import app.scene.teach as teach_module
-from app.scene.capability_view import summary
+import app.scene.teach.panel as teach_module
 from app.scene.target import Target
+from app.scene.views.capability import summary
 from decart_kin.capability import capability
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from app.scene.compare import figures
+from app.scene.compare.figures import figures
 from app.scene.events import FastFinished
 from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.kinematics import forward_kinematics

@@ -67,8 +67,7 @@ def test_every_accepted_design_has_a_standing_pose():
     ranges without the flat-foot angle), and a Design-tab change to one raised in Session.set_design.
     """
     from app.scene.target import default_target
-    from decart_kin.design import default_design
-    from decart_kin.design_schema import FIELDS
+    from decart_kin.design import FIELDS, default_design
 
     d0 = default_design()
     assert default_target(d0).height == pytest.approx(0.8 * d0.ankle_reach_m[1] + d0.l4)  # unchanged where it stood

@@ -25,7 +25,7 @@ def test_a_run_reports_each_trial_as_it_goes(tab, wait_for):
 
 
 def test_the_limit_chart_draws_pass_and_fail_differently_for_both_legs(tab, wait_for):
-    from app.scene.fast_chart import charts
+    from app.scene.fast.chart import charts
     from decart_kin.fast.plot import limit_chart
 
     s, fast = tab.session, tab.panels.fast

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from app.scene.fast_robot import FieldRefused, column_name, parse_form
+from app.scene.fast.robot import FieldRefused, column_name, parse_form
 from decart_kin.design import default_design
 from decart_kin.models import serial_urdf_bytes
 from tests.test_fast_errors import two_link

@@ -94,7 +94,7 @@ def test_label_texts_do_not_overlap_in_the_study_side_view(tab, name, kind):
     from study_files import KEYS, grid_rows  # tests/study_files.py
 
     from app.scene.camera import frame_box, leg_box
-    from app.scene.study_map import SIDE
+    from app.scene.study.map import SIDE
     from decart_kin.study.picture import render_picture
 
     s, scene = tab.session, tab.panels.teach.scene
@@ -136,7 +136,7 @@ def test_label_texts_do_not_overlap_over_the_knee_sweep(tab, name):
 
 def test_the_layout_is_kept_for_a_change_that_moves_no_part():
     """A mass or a leg motor figure moves no part: that design reuses the layout; a segment length is laid out anew."""
-    from app.scene.labels import decart_labels, layout_key, serial_labels
+    from app.scene.views.labels import decart_labels, layout_key, serial_labels
     from decart_kin.design import default_design
 
     d = default_design()

@@ -6,17 +6,17 @@ import numpy as np
 import pytest
 import viser.transforms as vtf
 
-from app.scene.axis_view import AXIS_OVERSHOOT
-from app.scene.knee_view import KneeView
-from app.scene.lesson_steps import STEPS
-from app.scene.rods_overlay import drawn_points
+from app.scene.rods.overlay import drawn_points
+from app.scene.teach.steps import STEPS
+from app.scene.views.axis import AXIS_OVERSHOOT
+from app.scene.views.knee import KneeView
 from decart_kin.capability import capability
+from decart_kin.conventions import SERIAL_ACTUATED_JOINTS
 from decart_kin.kinematics import forward_kinematics
 from decart_kin.knee import four_bar_points
 from decart_kin.poses import named_poses
 from decart_kin.rods import solve_rods
-from decart_kin.serial import SERIAL_ACTUATED_JOINTS
-from decart_kin.serial_kinematics import serial_fk
+from decart_kin.serial import serial_fk
 
 DECART_CHAIN = ("hip_yaw", "hip_roll", "leg_pitch")  # to hip_link
 TO_ANKLE = ("leg_length", "knee_upper", "knee_lower", "ankle_roll", "ankle_pitch", "ankle_joint")
@@ -203,7 +203,7 @@ def test_the_handout_is_the_lesson_as_the_explorer_shows_it():
     """docs/teach.md is written by the generator from the same steps and clips (regenerate if this fails)."""
     from pathlib import Path
 
-    from app.scene.lesson_handout import handout
+    from app.scene.teach.handout import handout
 
     doc = Path(__file__).resolve().parents[2] / "docs" / "teach.md"
     assert doc.read_text(encoding="utf-8") == handout(), "run: python -m app.scene.lesson_handout > docs/teach.md"
@@ -250,8 +250,8 @@ def test_labels_have_leaders_from_the_parts_they_name(tab):
 
     That no two label texts meet in the camera presets is checked over many designs in test_label_overlap.py.
     """
-    from app.scene.labels import LEADER_MIN_M
-    from app.scene.parts_view import motor_spots
+    from app.scene.views.labels import LEADER_MIN_M
+    from app.scene.views.parts import motor_spots
 
     teach = tab.panels.teach
     teach.show_serial.value = True

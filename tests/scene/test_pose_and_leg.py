@@ -145,7 +145,7 @@ def test_rod_stage_labels_show_the_loaded_rod_and_catch_up_when_they_show_again(
     Without roll channel B's label reads for both; with roll each channel has its own, placed at its
     loaded rod's middle and reading its own margin, also after poses spent hidden.
     """
-    from app.scene.rods_overlay import STAGE_LABELS, stage_text
+    from app.scene.rods.overlay import STAGE_LABELS, stage_text
 
     s, rods = tab.session, tab.panels.rods
 
@@ -177,8 +177,8 @@ def test_glb_cache_gives_trimeshs_export_and_tells_meshes_apart():
     """The cached GLB of a link mesh is trimesh's own export; another shape or colour is another entry."""
     import io
 
-    from app.scene.leg import glb_bytes
-    from app.scene.urdf_scene import decart_urdf
+    from app.scene.views.leg import glb_bytes
+    from app.scene.views.urdf_scene import decart_urdf
     from decart_kin.design import default_design
 
     meshes = list(decart_urdf(default_design()).scene.geometry.values())

@@ -9,7 +9,7 @@ from __future__ import annotations
 import pytest
 
 from decart_kin.design import default_design, dumps, loads
-from decart_kin.urdf_build import design_from_urdf
+from decart_kin.urdf import design_from_urdf
 
 BASE = dumps(default_design())
 

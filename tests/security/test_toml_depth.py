@@ -18,11 +18,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from decart_kin import design_toml
-from decart_kin.design import default_design, dumps, loads
-from decart_kin.design_toml import parse_toml
+from decart_kin.design import MAX_TOML_NESTING, Nesting, default_design, dumps, loads, nesting_depth
+from decart_kin.design import _toml as design_toml
+from decart_kin.design._toml import parse_toml
 from decart_kin.errors import InvalidDesign
-from decart_kin.toml_depth import MAX_TOML_NESTING, Nesting, nesting_depth
 
 from .timing import time_ratio
 

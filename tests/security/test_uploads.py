@@ -14,10 +14,10 @@ import time
 import pytest
 
 from decart_kin.design import default_design, dumps
-from decart_kin.design_check import design_from_uploaded_urdf
+from decart_kin.design.check import design_from_uploaded_urdf
 from decart_kin.errors import InvalidDesign
 from decart_kin.models import design_urdf_bytes
-from decart_kin.urdf_build import design_from_urdf
+from decart_kin.urdf import design_from_urdf
 
 from .timing import time_ratio
 
@@ -46,7 +46,7 @@ def test_uploaded_urdf_body_must_match_its_comment():
     d = default_design()
     good = design_urdf_bytes(d)
     assert design_from_uploaded_urdf(good).digest() == d.digest()
-    from decart_kin.serial import serial_urdf_bytes
+    from decart_kin.models import serial_urdf_bytes
 
     assert design_from_uploaded_urdf(serial_urdf_bytes(d)).digest() == d.digest()  # DecARt-S exports too
     text = good.decode()

@@ -1,0 +1,1 @@
+"""The FAST tab: runs of both legs as background jobs, the results, the limit chart, the replay, added robots."""

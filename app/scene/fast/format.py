@@ -1,0 +1,97 @@
+"""Text and chart data of FAST results (pure functions of :class:`~decart_kin.fast.FastResult`; no GUI)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from decart_kin.fast import FastResult
+
+from ..events import LEGS, FastUpdated, LegName
+
+
+@dataclass(frozen=True)
+class Swing:
+    """The joint motion of a FAST trial, for replaying it.
+
+    Attributes:
+        duration_s: T [s]. joints: names in q order. t_s: (n,) times [s]. q_rad: (n, nq) joints [rad].
+    """
+
+    duration_s: float
+    joints: tuple[str, ...]
+    t_s: np.ndarray
+    q_rad: np.ndarray
+
+
+def swing_of(result: FastResult | None) -> Swing | None:
+    """The replayable motion of ``result`` (its ``trajectory``), or None without a passing trial."""
+    traj = None if result is None else result.trajectory
+    if traj is None:
+        return None
+    return Swing(float(traj.duration_s), tuple(traj.joints), np.asarray(traj.t_s, float),
+                 np.asarray(traj.q_rad, float))
+
+
+def limiting_text(result: FastResult | None) -> str:
+    """The limit that made the fastest failing trial fail, in words ("torque of knee", ...)."""
+    if result is None:
+        return "–"
+    lim = result.limiting
+    kind, joint = lim.kind, lim.joint
+    if kind in (None, "none"):
+        return "tracking (no limit saturated)"
+    return f"{kind} of {joint}" if joint else str(kind)
+
+
+def _fmt(v: float | None, spec: str) -> str:
+    return "–" if v is None else format(float(v), spec)
+
+
+def results_table(results: Mapping[Any, FastResult | None], status: Mapping[Any, str]) -> str:
+    """A markdown table: FAST, swing length, apex, walking velocity, limiting factor and status per leg.
+
+    The legs are DecARt and DecARt-S, and any other leg (an uploaded robot) by its name.
+    """
+    cols = list(results)
+    rows = (
+        ("FAST [s]", lambda r: r.fast_s, ".3f"),
+        ("swing L [m]", lambda r: r.swing_length_m, ".3f"),
+        ("apex [m]", lambda r: r.apex_m, ".3f"),
+        ("L/FAST [m/s]", lambda r: r.walking_velocity_mps, ".2f"),
+    )
+    lines = ["| | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
+    for label, get, spec in rows:
+        cells = (_fmt(None if results[c] is None else get(results[c]), spec) for c in cols)
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    lines.append("| status | " + " | ".join(status.get(c, "") for c in cols) + " |")
+    lines.append("")
+    lines.append("**Limiting factor** (what made the fastest failing trial fail): " + "; ".join(
+        f"{c}: {limiting_text(results[c])}" for c in cols) + ".")
+    return "\n".join(lines)
+
+
+def trial_lines(trials: Mapping[LegName, Sequence[str]]) -> str:
+    """The trials of a run so far, one line per leg: each duration tried and pass/fail (markdown)."""
+    out = []
+    for leg, lines in trials.items():
+        if lines:
+            marks = " · ".join(t.removeprefix("T = ").replace(" s passed", " s ✓").replace(" s failed", " s ✗")
+                               for t in lines)
+            out.append(f"**{leg}** trials: {marks}")
+    return "  \n".join(out)
+
+
+def summary_line(e: FastUpdated) -> str:
+    """One line of a run's FAST results (the Design tab shows it beside its sliders)."""
+    parts = []
+    for leg in e.status:
+        r = e.results.get(leg)
+        fast = None if r is None else r.fast_s
+        parts.append(f"{leg} {fast:.3f} s" if fast is not None else f"{leg} {e.status.get(leg, '')}")
+    a, b = (None if e.results.get(k) is None else e.results[k].fast_s for k in LEGS)  # type: ignore[union-attr]
+    ratio = f" (DecARt-S / DecARt = {b / a:.2f})" if a and b else ""
+    return f"**FAST (run {e.run})**: " + " · ".join(parts) + ratio

@@ -1,0 +1,240 @@
+"""FAST tab, "Add a robot": an uploaded URDF/MJCF leg measured as one more column beside DecARt and DecARt-S.
+
+The form takes what ``decart fast --urdf`` takes: the file (viser's upload button), the foot frame,
+the hip-pitch joint, the leg joints (comma-separated, chain order), the knee joint (blank: the one leg
+joint named ``knee``) and ``NAME=VALUE`` parameters (comma-separated, e.g. ``springs=compliant``).
+After an upload the leg fields are filled with :func:`decart_kin.fast.leg_guess.guess_leg`'s guesses.
+
+Untrusted input: the same limits as ``POST /api/fast`` (:mod:`app.fast_upload`: size, a bare file
+name, no DTD or entities, a temporary folder); every field is checked before anything is replaced
+or queued, and a refusal names the field. The run is a job of the tab (:meth:`app.jobs.JobManager.submit`,
+the tab's per-client cap), with progress, cancelled by a new run or when the tab closes.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import viser
+from pydantic import ValidationError
+
+from decart_kin.commands.fast import parse_params
+from decart_kin.errors import DecartError, InvalidInput
+from decart_kin.fast import FastResult
+
+from ...fast_upload import FILENAME_PATTERN, MAX_UPLOAD_CHARS, ModelUpload, fast_file_job
+from ...jobs import FastJobResult, client_key
+from ..events import LEGS, SessionClosed
+from ..session import Session
+
+#: The form's fields: label shown, ModelUpload key.
+FIELDS = {"file": "file", "foot_frame": "foot frame", "hip_pitch_joint": "hip-pitch joint",
+          "leg_joints": "leg joints", "knee_joint": "knee joint", "params": "params"}
+_NAME_OK = re.compile(FILENAME_PATTERN)
+
+
+class FieldRefused(InvalidInput):
+    """A refused form value: ``field`` names the form field (a key of :data:`FIELDS`)."""
+
+    def __init__(self, field: str, message: str):
+        """Keep the field and the message."""
+        super().__init__(message)
+        self.field = field
+
+    def __str__(self) -> str:
+        """``<field label>: <message>``."""
+        return f"{FIELDS[self.field]}: {self.args[0]}"
+
+
+def check_file(name: str, content: bytes) -> str:
+    """The text of an uploaded model file, or FieldRefused("file") naming what is wrong with it."""
+    if not name:
+        raise FieldRefused("file", "upload a URDF (.urdf) or MJCF (.xml) file first")
+    if not _NAME_OK.match(name):
+        raise FieldRefused("file", f"file name {name[:70]!r}: 1-64 letters, digits, '_', '.', '-', "
+                                   f"ending in .urdf or .xml")
+    if len(content) > MAX_UPLOAD_CHARS:
+        raise FieldRefused("file", f"{name} is {len(content)} bytes; at most {MAX_UPLOAD_CHARS} are read")
+    try:
+        return content.decode("utf-8")
+    except UnicodeDecodeError:
+        raise FieldRefused("file", f"{name} is not UTF-8 text (a URDF or MJCF XML file is)") from None
+
+
+def _field_of(message: str) -> str:
+    """The form field a library refusal is about (named first, before its list of choices); ``file`` when none."""
+    head = message.lower().split(";")[0]
+    found = [(head.find(w), field) for words, field in (
+        (("leg joint",), "leg_joints"), (("foot frame",), "foot_frame"),
+        (("hip pitch joint", "hip_pitch_joint", "hip-pitch joint"), "hip_pitch_joint"),
+        (("knee joint", "knee_joint"), "knee_joint")) for w in words if w in head]
+    return min(found)[1] if found else "file"
+
+
+def parse_form(name: str, text: str, foot: str, hip: str, leg: str, knee: str, params: str):
+    """The checked FAST job of the form's values; FieldRefused naming the first bad field."""
+    joints = [j.strip() for j in re.split(r"[,\s]+", leg[:4096]) if j.strip()]
+    if len(joints) < 2:
+        raise FieldRefused("leg_joints", f"at least two joints, comma-separated (hip pitch and knee among them); "
+                                         f"got {joints}")
+    items = [p.strip() for p in params[:4096].split(",") if p.strip()]
+    try:
+        fp = parse_params(items)
+    except InvalidInput as exc:
+        raise FieldRefused("params", str(exc).replace("--param ", "")) from None
+    try:
+        upload = ModelUpload(filename=name, content=text, foot_frame=foot.strip(), hip_pitch_joint=hip.strip(),
+                             leg_joints=joints, knee_joint=knee.strip() or None)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        key = str(err["loc"][0]) if err.get("loc") else "file"
+        field = {"filename": "file", "content": "file"}.get(key, key if key in FIELDS else "file")
+        raise FieldRefused(field, str(err.get("msg", exc))) from None
+    try:
+        return fast_file_job(upload, fp)
+    except InvalidInput as exc:
+        raise FieldRefused(_field_of(str(exc)), str(exc)) from None
+
+
+def column_name(filename: str) -> str:
+    """The robot's column in the FAST table: the file's stem, never one of the design legs' names.
+
+    At most 20 characters, so the table keeps its width.
+    """
+    stem = Path(filename).stem or "robot"
+    stem = stem if len(stem) <= 20 else stem[:19] + "…"
+    return f"{stem} (file)" if stem in LEGS else stem
+
+
+class RobotRow:
+    """The "Add a robot" folder: the form, its job, and the robot's result (``name``, ``result``, ``status``)."""
+
+    def __init__(self, s: Session, on_change: Callable[[], None]):
+        """Add the folder to the current GUI container of ``s``; ``on_change`` redraws the table and chart."""
+        self.s = s
+        self.on_change = on_change
+        self.name = ""  #: the column of the robot (empty before the first run)
+        self.result: FastResult | None = None
+        self.status = ""
+        self._file: tuple[str, str] | None = None  # (bare name, text) of the accepted upload
+        self._job: str | None = None
+        self._run = 0
+        g = s.gui
+        with g.add_folder("Add a robot (URDF or MJCF)", expand_by_default=False):
+            g.add_markdown("Measure any robot's leg with the same procedure: upload its URDF or MJCF, check the leg "
+                           "(guessed from the names), then **Add as a row**.")
+            self.upload = g.add_upload_button("Upload URDF / MJCF", mime_type=".urdf,.xml",
+                                              hint="a .urdf or MJCF .xml file, at most 1.5 MB, no meshes needed")
+            self.file_note = g.add_markdown("No file yet.")
+            self.foot = g.add_text("Foot frame", "", hint="the frame (link/body) whose origin is the foot point")
+            self.hip = g.add_text("Hip-pitch joint", "", hint="the joint the leg swings about")
+            self.leg = g.add_text("Leg joints", "", hint="comma-separated, root to foot; other joints are locked")
+            self.knee = g.add_text("Knee joint", "", hint="blank: the one leg joint whose name contains 'knee'")
+            self.params = g.add_text("Params", "", hint="NAME=VALUE, comma-separated, e.g. springs=compliant")
+            self.b_add = g.add_button("Add as a row")
+            self.progress = g.add_progress_bar(0.0, animated=False)
+            self.message = g.add_markdown("")
+        self.upload.on_upload(lambda e: self._on_upload(e.target.value))
+        self.b_add.on_click(lambda _: self._on_add())
+        s.events.subscribe(SessionClosed, lambda _: self.cancel())
+
+    # the form -----------------------------------------------------------------
+    def _refuse(self, exc: Exception) -> None:
+        self.message.content = f"**Refused** – {exc}"
+
+    def _on_upload(self, f: viser.UploadedFile) -> None:
+        self.accept_file(f.name, f.content)
+
+    def accept_file(self, name: str, content: bytes) -> bool:
+        """Check an uploaded file and fill the leg fields with guesses; a refusal keeps the previous file."""
+        from decart_kin.fast.leg_guess import guess_leg
+
+        try:
+            text = check_file(name, content)
+            with tempfile.TemporaryDirectory(prefix="decart-upload-") as tmp:
+                path = Path(tmp) / name
+                path.write_text(text, encoding="utf-8")
+                guess = guess_leg(path)
+        except FieldRefused as exc:
+            self._refuse(exc)
+            return False
+        except DecartError as exc:
+            self._refuse(FieldRefused("file", str(exc)))
+            return False
+        with self.s.lock:
+            self._file = (name, text)
+            self.foot.value = guess.foot_frame  # type: ignore[misc]  # viser's setter
+            self.hip.value = guess.hip_pitch_joint  # type: ignore[misc]  # viser's setter
+            self.leg.value = ", ".join(guess.leg_joints)  # type: ignore[misc]  # viser's setter
+            self.knee.value = guess.knee_joint  # type: ignore[misc]  # viser's setter
+            self.file_note.content = (f"**{name}** ({len(content) / 1000:.1f} kB): {len(guess.joints)} joints. "
+                                      f"Leg guessed from the names; correct it if needed.")
+            self.message.content = "Press **Add as a row**."
+        return True
+
+    def _on_add(self) -> None:
+        self.add()
+
+    def add(self) -> str | None:
+        """Check the form and start the robot's FAST job (cancelling the previous one); returns the job id."""
+        name, text = self._file or ("", "")
+        try:
+            if not name:
+                raise FieldRefused("file", "upload a URDF (.urdf) or MJCF (.xml) file first")
+            job = parse_form(name, text, str(self.foot.value), str(self.hip.value), str(self.leg.value),
+                             str(self.knee.value), str(self.params.value))
+        except FieldRefused as exc:
+            self._refuse(exc)
+            return None
+        s = self.s
+        with s.lock:
+            self.cancel()
+            self._run += 1
+            self.name = column_name(name)
+            self.result = None
+            self.status = "queued"
+            try:
+                self._job = s.state.jobs.submit(
+                    "fast", self.name, job, on_change=functools.partial(self._on_job, self._run),
+                    client=client_key("tab", getattr(s.target, "client_id", "server")))
+            except DecartError as exc:  # this tab's job cap or a full queue
+                self.status = "failed"
+                self._refuse(exc)
+                self.on_change()
+                return None
+            self.progress.value = 0.0  # type: ignore[misc]  # viser's setter
+            self.message.content = f"Running FAST on **{self.name}**…"
+        self.on_change()
+        return self._job
+
+    def _on_job(self, run: int, snap: dict[str, Any]) -> None:
+        with self.s.lock:
+            if run != self._run or self.s.closed:
+                return
+            status = snap["status"]
+            self.progress.value = 100.0 * float(snap["progress"])  # type: ignore[misc]  # viser's setter
+            self.status = f"{100 * snap['progress']:.0f} %" if status == "running" else status
+            line = str(snap.get("message") or "")
+            if status == "running" and line:
+                self.message.content = f"**{self.name}**: {line}"
+            elif status == "failed":
+                self.message.content = f"**Refused** – {snap['error']}"
+            elif status == "done":
+                res: FastJobResult = snap["result"]
+                self.result = res.result
+                fast = "no duration passes" if res.result.fast_s is None else f"FAST {res.result.fast_s:.3f} s"
+                self.message.content = f"**{self.name}** added: {fast}."
+            elif status == "cancelled":
+                self.message.content = f"**{self.name}**: cancelled."
+            self.on_change()  # under the lock: the table never shows a state older than this one
+
+    def cancel(self) -> None:
+        """Cancel the robot's running job, if any."""
+        if self._job is not None:
+            self.s.state.jobs.cancel(self._job)
+            self._job = None

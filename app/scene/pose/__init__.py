@@ -1,0 +1,1 @@
+"""The Pose tab: foot-target sliders, joint sliders and the named-pose buttons."""
