@@ -1,16 +1,22 @@
 """Rewrite a file's imports after modules and names moved (``tools/renames.txt``), without touching other code.
 
-Usage: ``python -m tools.rewrite_imports [--map FILE] [--root DIR] [--check] PATH...`` (files or folders).
+Usage: ``python -m tools.rewrite_imports [--map FILE] [--root DIR] [--check] [--docs] PATH...`` (files or
+folders; run it from the repository root, after the moves are merged).
 
-The map has one move a line: ``old.module new.module`` (a module moved) or ``old.module:Name new.module:Name``
-(a public name is imported from somewhere else now; a name line wins over a module line). ``#`` starts a
-comment. The tool parses each file (``ast``, no regular expressions) and rewrites only the import
-statements whose module or names moved, keeping their form: a relative import stays relative (computed
-from the file's own place below ``--root``), a statement whose names now come from several modules is
-split into one statement per module, a name imported under another name keeps its local name (``as``).
-String literals that spell a moved module or ``module.attribute`` (``monkeypatch.setattr("a.b.c", ...)``)
-are rewritten too. Every other byte of the file is kept. ``--check`` only lists the files it would change
-(exit status 1 when there are any).
+The map has one move a line: ``old.module new.module`` (a module moved), ``old.module:Name new.module:Name``
+(a public name is imported from somewhere else now; a name line wins over a module line) or
+``old.module new.module face`` (the file moved into the package that took its old name, whose face it is
+now: only its names move, by their name lines). ``#`` starts a comment.
+
+The tool parses each file (``ast``, no regular expressions) and rewrites only the import statements whose
+module or names moved, keeping their form: a relative import stays relative (computed from the file's own
+place below ``--root``; a file that moved has its old relative imports read from its old place), a
+statement whose names now come from several modules is split into one statement per module, a name
+imported under another name keeps its local name (``as``). String literals that spell a moved module or
+``module.attribute`` (``monkeypatch.setattr("a.b.c", ...)``) are rewritten too; with ``--docs`` every
+dotted name in docstrings, comments and ``.md`` files as well. Every other byte of the file is kept.
+Running it twice changes nothing the second time. ``--check`` only lists the files it would change (exit
+status 1 when there are any).
 """
 
 from __future__ import annotations
@@ -66,15 +72,8 @@ class Renames:
         return cls(modules, names, files)
 
     def module(self, name: str) -> str:
-        """The new dotted name of module ``name`` (itself when it did not move; a moved parent moves it)."""
-        if name in self.modules:
-            return self.modules[name]
-        parts = name.split(".")
-        for k in range(len(parts) - 1, 0, -1):
-            head = ".".join(parts[:k])
-            if head in self.modules:
-                return ".".join([self.modules[head], *parts[k:]])
-        return name
+        """The new dotted name of module ``name`` (itself when it did not move)."""
+        return self.modules.get(name, name)
 
     def name(self, module: str, name: str) -> tuple[str, str]:
         """Where ``from module import name`` finds ``name`` now: (module, name)."""
@@ -164,7 +163,7 @@ def rewrite_source(text: str, module: str, is_package: bool, renames: Renames,
         elif isinstance(node, ast.Import):
             edits.extend(_import_edits(node, lines, renames))
         elif isinstance(node, ast.Constant) and isinstance(node.value, str):
-            edit = _string_edit(node, lines, renames)
+            edit = _string_edit(node, lines, renames, ctx.exists)
             if edit is not None:
                 edits.append(edit)
     if not edits:
@@ -254,13 +253,14 @@ def _import_edits(node: ast.Import, lines: list[str], renames: Renames) -> list[
     return [_Edit(start, end, "import " + ", ".join(parts))]
 
 
-def _string_edit(node: ast.Constant, lines: list[str], renames: Renames) -> _Edit | None:
+def _string_edit(node: ast.Constant, lines: list[str], renames: Renames,
+                 exists: Callable[[str], bool] | None = None) -> _Edit | None:
     value = node.value
     if not isinstance(value, str) or not value or " " in value or "\n" in value or "." not in value:
         return None
     if not value.replace(".", "").replace("_", "").isalnum():
         return None
-    new = _moved_dotted(value, renames)
+    new = _moved_dotted(value, renames, exists)
     if new == value:
         return None
     start, end = _span(node, lines)
@@ -272,8 +272,12 @@ def _string_edit(node: ast.Constant, lines: list[str], renames: Renames) -> _Edi
     return _Edit(start, end, old_text.replace(value, new, 1))
 
 
-def _moved_dotted(value: str, renames: Renames) -> str:
-    """A dotted ``module[.attribute...]`` string with the moves applied (itself when nothing moved)."""
+def _moved_dotted(value: str, renames: Renames, exists: Callable[[str], bool] | None = None) -> str:
+    """A dotted ``module[.attribute...]`` string with the moves applied (itself when nothing moved).
+
+    The longest head that names a module decides: a module that exists and did not move (``exists``)
+    keeps the string as it is.
+    """
     parts = value.split(".")
     if parts[0] not in {m.split(".", 1)[0] for m in renames.modules} | {m.split(".", 1)[0] for m, _ in renames.names}:
         return value
@@ -282,9 +286,13 @@ def _moved_dotted(value: str, renames: Renames) -> str:
         if rest and (head, rest[0]) in renames.names:
             nm, nn = renames.names[(head, rest[0])]
             return ".".join([nm, nn, *rest[1:]])
-        moved = renames.module(head)
+        face_name = rest and exists is not None and exists(f"{head}:{rest[0]}")
+        moved = renames.files.get(head) if rest and not face_name else None
+        moved = moved or renames.module(head)
         if moved != head:
             return ".".join([moved, *rest])
+        if exists is not None and exists(head):
+            return value
     return value
 
 
@@ -312,10 +320,33 @@ def _top_level_names(file: Path) -> frozenset[str]:
     return frozenset(names)
 
 
+def rewrite_text(text: str, renames: Renames, exists: Callable[[str], bool] | None = None) -> str:
+    """Every dotted name in ``text`` (docstrings, comments, Markdown) that spells a moved module or name, rewritten.
+
+    A dotted name is a maximal run of letters, digits, ``_`` and ``.`` that holds a ``.``; one pass, no regex.
+    """
+    out: list[str] = []
+    i, n = 0, len(text)
+    while i < n:
+        if text[i].isalnum() or text[i] == "_":
+            j = i
+            while j < n and (text[j].isalnum() or text[j] in "_."):
+                j += 1
+            token = text[i:j]
+            core = token.rstrip(".")
+            moved = _moved_dotted(core, renames, exists) if "." in core and (i == 0 or text[i - 1] != ".") else core
+            out.append(moved + token[len(core):])
+            i = j
+        else:
+            out.append(text[i])
+            i += 1
+    return "".join(out)
+
+
 def _files(paths: Iterable[str]) -> list[Path]:
     out: list[Path] = []
     for p in map(Path, paths):
-        out.extend(sorted(p.rglob("*.py")) if p.is_dir() else [p])
+        out.extend(sorted([*p.rglob("*.py"), *p.rglob("*.md")]) if p.is_dir() else [p])
     return out
 
 
@@ -326,16 +357,27 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--map", type=Path, default=DEFAULT_MAP, help="the renames file (default tools/renames.txt)")
     parser.add_argument("--root", type=Path, default=Path.cwd(), help="the repository root (for relative imports)")
     parser.add_argument("--check", action="store_true", help="only list the files that would change")
+    parser.add_argument("--docs", action="store_true",
+                        help="also rewrite dotted names in docstrings, comments and Markdown files (.md)")
     args = parser.parse_args(argv)
     renames = Renames.parse(args.map.read_text(encoding="utf-8"))
     changed = []
     for path in _files(args.paths):
         text = path.read_text(encoding="utf-8")
+        if path.suffix != ".py":
+            new = rewrite_text(text, renames, lambda name: _exists(args.root, name)) if args.docs else text
+            if new != text:
+                changed.append(path)
+                if not args.check:
+                    path.write_text(new, encoding="utf-8")
+            continue
         try:
             module, is_package = module_of(path, args.root)
         except ValueError:
             module, is_package = path.stem, False
         new = rewrite_source(text, module, is_package, renames, lambda name: _exists(args.root, name))
+        if args.docs:
+            new = rewrite_text(new, renames, lambda name: _exists(args.root, name))
         if new != text:
             changed.append(path)
             if not args.check:
