@@ -1,12 +1,23 @@
-"""Built models of both legs of a design, DecARt and DecARt-S: URDFs and Pinocchio models, cached per design.
+"""The one way from a design to its models: both legs' URDF objects, Pinocchio models, files and scene copies.
 
-DecARt-S is made from the design's URDF *objects* (:func:`serial_urdf`), never by
-re-parsing bytes: bytes appear only where a file is read or written
-(:func:`design_urdf_bytes`, :func:`serial_urdf_bytes`, the ``*_path`` files).
+Every model of a design is made here from one pair of yourdfpy objects, cached per design:
+:func:`design_urdf` (DecARt, :func:`decart_kin.urdf.build_robot`) and :func:`serial_urdf`
+(DecARt-S, :func:`decart_kin.urdf.to_serial` of those objects, never a re-parse of bytes).
+
+- Pinocchio (:func:`pinocchio_model`, :func:`serial_pinocchio_model`): from the objects' XML written
+  without comments (Pinocchio reads neither the design nor the ankle-limits comment, and the
+  latter's rod grid is not worth computing for it).
+- MuJoCo (:mod:`decart_kin.mjcf`): DecARt from :func:`decart_kin.urdf.build_robot` plus its closed
+  chains, DecARt-S from :func:`serial_urdf`'s objects.
+- The scene (:func:`scene_robot`): a fresh, mutable copy of either leg's objects.
+- Files a user receives (:func:`design_urdf_bytes`, :func:`serial_urdf_bytes`, the ``*_path``
+  files, :func:`decart_kin.mjcf.mjcf_bytes`): the only ones that carry the design comment
+  (:mod:`decart_kin.design`) and, for DecARt, the ankle-limits comment.
 """
 
 from __future__ import annotations
 
+import copy
 import functools
 import os
 import tempfile
@@ -31,6 +42,7 @@ __all__ = [
     "design_urdf_path",
     "pinocchio_model",
     "pinocchio_sole_pose",
+    "scene_robot",
     "serial_pinocchio_model",
     "serial_urdf",
     "serial_urdf_bytes",
@@ -80,11 +92,14 @@ def design_urdf_path(design: Design) -> Path:
     return urdf_file(design_urdf_bytes(design), REPO_URDF, f"decart_{design.digest()}")
 
 
-def _pinocchio_model(urdf: bytes, joints: tuple[str, ...], mimic: bool) -> Any:
-    """A Pinocchio model of URDF bytes whose q is ``joints`` in that order (nq = 6), else DecartError."""
+def _pinocchio_model(urdf: yourdfpy.URDF, joints: tuple[str, ...], mimic: bool) -> Any:
+    """A Pinocchio model of URDF objects whose q is ``joints`` in that order (nq = 6), else DecartError.
+
+    Built from the objects' XML without comments: the same elements as the file a user receives.
+    """
     import pinocchio as pin
 
-    model = pin.buildModelFromXML(urdf.decode(), mimic=mimic)
+    model = pin.buildModelFromXML(urdf_bytes(urdf).decode(), mimic=mimic)
     names = tuple(model.names[1:])
     if [model.joints[names.index(j) + 1].idx_q for j in joints] != list(range(6)):  # pragma: no cover
         raise DecartError(f"unexpected Pinocchio joint order {names}")  # guards the convention
@@ -94,7 +109,7 @@ def _pinocchio_model(urdf: bytes, joints: tuple[str, ...], mimic: bool) -> Any:
 @functools.lru_cache(maxsize=32)
 def pinocchio_model(design: Design) -> Any:
     """The Pinocchio model (mimic joints resolved, nq = 6) of ``design``'s URDF, cached."""
-    return _pinocchio_model(design_urdf_bytes(design), ACTUATED_JOINTS, mimic=True)
+    return _pinocchio_model(design_urdf(design), ACTUATED_JOINTS, mimic=True)
 
 
 def pinocchio_sole_pose(design: Design, q: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
@@ -139,4 +154,12 @@ def serial_urdf_path(design: Design) -> Path:
 @functools.lru_cache(maxsize=32)
 def serial_pinocchio_model(design: Design) -> Any:
     """The Pinocchio model of ``design``'s DecARt-S (nq = 6, q order :data:`SERIAL_ACTUATED_JOINTS`), cached."""
-    return _pinocchio_model(serial_urdf_bytes(design), SERIAL_ACTUATED_JOINTS, mimic=False)
+    return _pinocchio_model(serial_urdf(design), SERIAL_ACTUATED_JOINTS, mimic=False)
+
+
+# -- the scene ----------------------------------------------------------------------
+
+
+def scene_robot(design: Design, serial: bool = False) -> yourdfpy.Robot:
+    """A fresh copy (the caller may change it) of the URDF objects of ``design``'s DecARt, or DecARt-S leg."""
+    return copy.deepcopy((serial_urdf(design) if serial else design_urdf(design)).robot)

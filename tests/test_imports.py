@@ -12,7 +12,7 @@ from tools.imports import ROOT, build_graph
 
 def test_no_cycle_and_no_upward_import():
     graph = build_graph()
-    assert "decart_kin.design" in graph.edges and "decart_kin.rods._linkage" in graph.edges["decart_kin.design"]
+    assert "decart_kin.design" in graph.edges and "decart_kin.rods" in graph.edges["decart_kin.design._design"]
     assert "app.scene.session" in graph.edges  # both packages are read
     assert graph.cycles() == []
     assert graph.upward() == []

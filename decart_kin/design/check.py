@@ -8,7 +8,7 @@ design, and the URDF builds with a design comment that reads back to the same de
 
 Public API::
 
-    from decart_kin.design_check import check_design, loads_checked, SAFE_NAME_PATTERN
+    from decart_kin.design.check import check_design, design_from_uploaded_urdf, loads_checked
 """
 
 from __future__ import annotations
@@ -17,16 +17,7 @@ import tomllib
 from typing import Any
 
 from ..errors import DecartError, InvalidDesign
-from . import Design, dumps, loads, to_dict
-from ._rules import (  # noqa: F401  (the rules' names stay importable from here)
-    MAX_DESIGN_BYTES,
-    MAX_EXTRA_DEPTH,
-    MAX_EXTRA_ITEMS,
-    MAX_NAME_CHARS,
-    SAFE_NAME_PATTERN,
-    check_name,
-    extras_problems,
-)
+from . import MAX_DESIGN_BYTES, Design, check_name, design_comment, dumps, extras_problems, loads, to_dict
 
 
 def check_design(design: Design, source: str = "design") -> None:
@@ -39,7 +30,6 @@ def check_design(design: Design, source: str = "design") -> None:
     if problems:
         raise InvalidDesign(problems, source)
     from ..models import design_urdf_bytes
-    from ..urdf import design_comment
 
     try:
         text = dumps(design)

@@ -15,12 +15,13 @@ from .leg import ActuatorLimit, LegSpec, LoopConstraint, leg_for_design, leg_fro
 from .params import AnkleLimits, FastParams, Springs, StartFoot
 from .result import FastResult, FastStatus, Limiting, LimitKind, ModelInfo, Trajectory
 from .search import fast_for_design, fast_for_leg, fast_for_urdf, first_non_monotone, scan
-from .simulate import Saturation, SaturationKind, TrialResult, TrialRunner, run_trial
+from .simulate import Cancel, Saturation, SaturationKind, TrialResult, TrialRunner, run_trial
 from .swing import CubicSwing
 
 __all__ = [
     "ActuatorLimit",
     "AnkleLimits",
+    "Cancel",
     "CubicSwing",
     "FastParams",
     "FastResult",

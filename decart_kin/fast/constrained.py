@@ -42,7 +42,7 @@ from .geometry import SwingGeometry
 from .leg import LegSpec
 from .loops import loop_residual, loop_terms
 from .params import FastParams
-from .simulate import TrialResult, TrialRunner
+from .simulate import Cancel, TrialResult, TrialRunner
 
 #: Weight of |λ|² in the constrained QP (strict convexity only).
 LAMBDA_WEIGHT = 1e-12
@@ -277,7 +277,7 @@ class LoopTrialRunner(TrialRunner):
             self.loop_residual = max(self.loop_residual, loop_residual(self.leg, self._data, q))
         return q, v
 
-    def run(self, duration_s: float, cancel=None) -> TrialResult:
+    def run(self, duration_s: float, cancel: Cancel = None) -> TrialResult:
         """Simulate and judge one swing (see :class:`~decart_kin.fast.simulate.TrialRunner`)."""
         self.loop_residual = loop_residual(self.leg, self._data, self.geometry.q_start) if self.leg.loops else 0.0
         self.diverged = False

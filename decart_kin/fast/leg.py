@@ -6,11 +6,15 @@ import functools
 import os
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import DecartError, InvalidInput, InvalidModelFile
+from ..errors import InvalidInput, InvalidModelFile
 from .leg_spec import ActuatorLimit, LegSpec, LoopConstraint, frame_id, guess_knee, pinocchio_module
+
+if TYPE_CHECKING:
+    from ..design import Design
 
 __all__ = [
     "ActuatorLimit",
@@ -130,19 +134,14 @@ def leg_from_urdf(path: str | Path, foot_frame: str, hip_pitch_joint: str, leg_j
 
 
 @functools.lru_cache(maxsize=32)
-def _design_leg_cached(design, serial: bool, foot_frame: str) -> LegSpec:
-    pin = pinocchio_module()
+def _design_leg_cached(design: Design, serial: bool, foot_frame: str) -> LegSpec:
+    from ..models import pinocchio_model, serial_pinocchio_model
+
     if serial:
-        try:
-            from ..models import serial_urdf_bytes
-        except ImportError as exc:  # pragma: no cover - until decart_kin.serial lands
-            raise DecartError(f"DecARt-S is not available: decart_kin.serial cannot be imported ({exc})") from None
-        model = pin.buildModelFromXML(serial_urdf_bytes(design).decode(), mimic=True)
+        model = serial_pinocchio_model(design)
         knee = "knee"
         name = "DecARt-S"
     else:
-        from ..models import pinocchio_model
-
         model = pinocchio_model(design)
         knee = "leg_length"
         name = "DecARt"
@@ -154,7 +153,7 @@ def _design_leg_cached(design, serial: bool, foot_frame: str) -> LegSpec:
                    design=None if serial else design)
 
 
-def leg_for_design(design, serial: bool = False, foot_frame: str = "ankle") -> LegSpec:
+def leg_for_design(design: Design, serial: bool = False, foot_frame: str = "ankle") -> LegSpec:
     """The DecARt (or, with ``serial``, DecARt-S) leg of a design, cached per design digest."""
     return _design_leg_cached(design, bool(serial), foot_frame)
 

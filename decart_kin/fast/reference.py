@@ -15,7 +15,7 @@ from .controller import BIG, scaled_limits
 from .geometry import SwingGeometry
 from .leg import LegSpec
 from .params import FastParams
-from .simulate import TrialResult, check_cancel
+from .simulate import Cancel, TrialResult, check_cancel
 from .swing import CubicSwing
 
 
@@ -26,7 +26,7 @@ class ReferenceRunner:
         """Set up from the arguments (see the class docstring)."""
         self.leg, self.geometry, self.params = leg, geometry, params
 
-    def run(self, duration_s: float, cancel=None) -> TrialResult:
+    def run(self, duration_s: float, cancel: Cancel = None) -> TrialResult:
         """Run one trial (same interface as TrialRunner.run)."""
         import pinocchio as pin
         from proxsuite import proxqp

@@ -12,6 +12,7 @@ import math
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import InvalidInput, InvalidModelFile
 from .equilibrium import static_state
@@ -19,7 +20,10 @@ from .geometry import SwingGeometry, geometry_for
 from .leg import LegSpec, leg_for_design, leg_from_urdf
 from .params import FastParams
 from .result import FastResult, FastStatus, Limiting, ModelInfo, Trajectory
-from .simulate import TrialResult, TrialRunner, check_cancel
+from .simulate import Cancel, TrialResult, TrialRunner, check_cancel
+
+if TYPE_CHECKING:
+    from ..design import Design
 
 Progress = Callable[[float, str], None]
 #: Most joint vectors kept in :attr:`FastResult.trajectory` (the JSON stays small).
@@ -123,7 +127,7 @@ def _bracket_warm(trial, n_hint: int, n_min: int, n_max: int) -> tuple[int | Non
 
 
 def fast_for_leg(leg: LegSpec, params: FastParams | None = None, progress: Progress | None = None,
-                 cancel=None, runner_factory=None, hint_s: float | None = None) -> FastResult:
+                 cancel: Cancel = None, runner_factory=None, hint_s: float | None = None) -> FastResult:
     """FAST of any :class:`LegSpec` (see the module docstring for the search).
 
     Args:
@@ -235,8 +239,8 @@ def model_info(leg: LegSpec, geom: SwingGeometry, params: FastParams) -> ModelIn
     )
 
 
-def fast_for_design(design, serial: bool = False, params: FastParams | None = None,
-                    progress: Progress | None = None, cancel=None,
+def fast_for_design(design: Design, serial: bool = False, params: FastParams | None = None,
+                    progress: Progress | None = None, cancel: Cancel = None,
                     hint_s: float | None = None) -> FastResult:
     """FAST of a design's DecARt leg, or with ``serial`` of its DecARt-S twin (model cached per design digest).
 
@@ -249,7 +253,7 @@ def fast_for_design(design, serial: bool = False, params: FastParams | None = No
 
 def fast_for_urdf(path: str | Path, foot_frame: str, hip_pitch_joint: str, leg_joints: Sequence[str] | str,
                   knee_joint: str | None = None, params: FastParams | None = None,
-                  progress: Progress | None = None, cancel=None,
+                  progress: Progress | None = None, cancel: Cancel = None,
                   hint_s: float | None = None) -> FastResult:
     """FAST of a leg of any URDF or MJCF: ``leg_joints`` stay free, every other joint is locked.
 
@@ -281,7 +285,7 @@ def default_runner(leg: LegSpec):
 
 
 def scan(leg: LegSpec, durations_s: Sequence[float], params: FastParams | None = None,
-         cancel=None) -> list[TrialResult]:
+         cancel: Cancel = None) -> list[TrialResult]:
     """Run a trial at every duration (e.g. a dense 1 ms grid) to check monotonicity of pass/fail in T."""
     params = _check_params(params)
     runner = default_runner(leg)(leg, geometry_for(leg, params), params)

@@ -16,7 +16,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, Protocol
 
 import numpy as np
 
@@ -136,7 +136,19 @@ class TrialResult:
         return d
 
 
-def check_cancel(cancel) -> None:
+class CancelFlag(Protocol):
+    """Anything with ``is_set()`` (a :class:`threading.Event`)."""
+
+    def is_set(self) -> bool:
+        """True once the run must stop."""
+        ...
+
+
+#: What a caller passes to stop a run: an Event (``is_set()``), a callable returning True to stop, or None.
+Cancel = CancelFlag | Callable[[], bool] | None
+
+
+def check_cancel(cancel: Cancel) -> None:
     """Raise Cancelled when ``cancel`` (an Event or a callable) says so."""
     if cancel is None:
         return
@@ -229,7 +241,7 @@ class TrialRunner:
         """One integration step of the constrained runner (the plain runner integrates inline)."""
         raise NotImplementedError  # pragma: no cover - only LoopTrialRunner sets ``constrained``
 
-    def run(self, duration_s: float, cancel: Callable[[], bool] | object | None = None) -> TrialResult:
+    def run(self, duration_s: float, cancel: Cancel = None) -> TrialResult:
         """Simulate one swing of ``duration_s`` [s] and judge it."""
         P, G, ctrl, pin = self.params, self.geometry, self.ctrl, self.pin
         m = self.leg.model
@@ -419,6 +431,6 @@ def _motor_sats(ctrl, MU: np.ndarray, MV: np.ndarray, Q: np.ndarray, dt: float) 
 
 
 def run_trial(leg: LegSpec, geometry: SwingGeometry, duration_s: float, params: FastParams | None = None,
-              cancel=None) -> TrialResult:
+              cancel: Cancel = None) -> TrialResult:
     """Simulate and judge one swing of ``duration_s`` [s] (convenience wrapper over :class:`TrialRunner`)."""
     return TrialRunner(leg, geometry, params or FastParams()).run(duration_s, cancel)

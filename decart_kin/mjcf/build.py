@@ -20,14 +20,13 @@ from typing import Final, Literal
 import mujoco
 
 from ..conventions import ACTUATED_JOINTS, JOINT_MOTOR, MOTORS
-from ..design import Design, dumps, loads
+from ..design import Design, design_comment_text, design_from_comment
 from ..errors import InvalidDesign
-from ..urdf import build_robot, design_comment
+from ..urdf import build_robot
 from .linkage import add_knee, add_rods
 from .tree import add_tree
 
 Variant = Literal["decart", "serial"]
-_DESIGN_TAG: Final = "decart-design"
 #: Integration step [s]; the loops' time constant is 2 steps (MuJoCo's stiffest stable choice).
 TIMESTEP_S: Final = 0.00025
 #: solref (time constant [s], damping ratio) of every loop-closing equality.
@@ -78,13 +77,6 @@ def _options(spec: mujoco.MjSpec) -> None:
     o.gravity = [0.0, 0.0, -9.81]
 
 
-def _design_comment(design: Design) -> str:
-    text = "".join(line for line in dumps(design).splitlines(True) if not line.startswith("#"))
-    if "--" in text:
-        raise InvalidDesign(["name/source: must not contain '--' (it would end the XML comment recording the design)"])
-    return f" {_DESIGN_TAG}\n{text}"
-
-
 def _actuators(spec: mujoco.MjSpec, design: Design, joints: dict[str, str]) -> None:
     for motor in MOTORS:
         m = design.motors[motor]
@@ -103,7 +95,7 @@ def build_spec(design: Design, variant: Variant = "decart") -> mujoco.MjSpec:
     """The ``MjSpec`` of ``design``: DecARt with its closed chains, or DecARt-S (``variant="serial"``)."""
     spec = mujoco.MjSpec()
     _options(spec)
-    spec.comment = _design_comment(design)
+    spec.comment = design_comment_text(design)
     if variant == "decart":
         robot = build_robot(design)
         spec.modelname = robot.name
@@ -113,10 +105,9 @@ def build_spec(design: Design, variant: Variant = "decart") -> mujoco.MjSpec:
             raise InvalidDesign(["rods: the MJCF model needs the [rods] section (the ankle linkage)"])
         add_rods(spec, tree, design, LOOP_SOLREF, LOOP_SOLIMP)
     elif variant == "serial":
-        from ..models import serial_urdf_bytes
-        from ..urdf import parse_urdf
+        from ..models import serial_urdf
 
-        robot = parse_urdf(serial_urdf_bytes(design), source=f"design {design.name}").robot
+        robot = serial_urdf(design).robot  # shared and cached: add_tree only reads it
         spec.modelname = robot.name
         add_tree(spec, robot)
     else:
@@ -140,8 +131,4 @@ def compile_model(design: Design, variant: Variant = "decart") -> mujoco.MjModel
 
 def design_from_mjcf(data: bytes | str) -> Design:
     """Reload the design recorded in an MJCF written by :func:`mjcf_bytes`."""
-    raw = data.encode() if isinstance(data, str) else data
-    text = design_comment(raw)  # linear time, also on a hostile file (issue 10 item 5)
-    if text is None:
-        raise InvalidDesign([f"<mjcf>: no '{_DESIGN_TAG}' comment; this MJCF was not exported by decart"])
-    return loads(text.decode("utf-8", "replace"), source="mjcf design comment")
+    return design_from_comment(data.encode() if isinstance(data, str) else data, "mjcf")

@@ -4,7 +4,8 @@ The chain and its signs are those of :mod:`decart_kin.conventions`. Every link
 is a uniform solid (box, cylinder or sphere) whose inertia follows from its
 mass and shape; the same shapes are drawn. The generated file embeds the design
 it was made from as a TOML comment (``decart-design``), so a design can be
-reloaded from an exported URDF with :func:`design_from_urdf`. A second comment
+reloaded from an exported URDF with :func:`design_from_urdf`
+(the comment's writer and reader: :mod:`decart_kin.design`). A second comment
 (``ankle-limits``) says what the ankle joints' limits are: the ankle motors'
 figures 1:1, and what the rods deliver at the joints (:mod:`decart_kin.ankle_limits`).
 The frame links (``hip_mount``, ``hip_pitch_axis``, ``ankle``, ``sole``) carry an
@@ -24,10 +25,7 @@ from lxml import etree
 
 from .. import conventions as C
 from ..ankle_limits import ankle_limits_note
-from ..design import Design, dumps, loads
-from ..errors import InvalidDesign
-
-_DESIGN_TAG = "decart-design"
+from ..design import Design, design_comment_text, design_from_comment
 
 _COLORS = {
     "housing": (0.22, 0.24, 0.28, 1.0),
@@ -326,12 +324,7 @@ def urdf_bytes(urdf: yourdfpy.URDF | yourdfpy.Robot, design: Design | None = Non
     tree = writer.write_xml()
     root = tree.getroot()
     if design is not None:
-        text = "".join(line for line in dumps(design).splitlines(True) if not line.startswith("#"))
-        if "--" in text:
-            raise InvalidDesign(
-                ["name/source: must not contain '--' (it would end the XML comment recording the design)"]
-            )
-        comment = etree.Comment(f" {_DESIGN_TAG}\n{text}")
+        comment = etree.Comment(design_comment_text(design))
         comment.tail = "\n  "
         root.insert(0, comment)
         if design.rods is not None and any(j.name == "leg_length" for j in robot.joints):
@@ -349,33 +342,6 @@ def write_urdf(design: Design, path: str | Path) -> Path:
     return p
 
 
-_DESIGN_OPEN = b"<!--"
-_DESIGN_MARK = _DESIGN_TAG.encode() + b"\n"
-
-
-def design_comment(data: bytes) -> bytes | None:
-    """The text of the first ``<!-- decart-design ... -->`` comment in ``data``, or None; linear time.
-
-    A mark counts when only whitespace separates it from a preceding ``<!--``. Once a mark has no
-    ``-->`` after it, no later mark can have one either, so the search stops: every byte is looked at a
-    bounded number of times (a file repeating ``<!-- decart-design`` costs one pass, not one per mark).
-    """
-    at = 0
-    while True:
-        mark = data.find(_DESIGN_MARK, at)
-        if mark < 0:
-            return None
-        k = mark
-        while k > 0 and data[k - 1 : k].isspace():
-            k -= 1
-        if data[max(0, k - len(_DESIGN_OPEN)) : k] == _DESIGN_OPEN:
-            end = data.find(b"-->", mark + len(_DESIGN_MARK))
-            if end < 0:
-                return None
-            return data[mark + len(_DESIGN_MARK) : end]
-        at = mark + len(_DESIGN_MARK)
-
-
 def design_from_urdf(data: bytes | str | Path) -> Design:
     """Reload the design recorded in a URDF written by :func:`urdf_bytes` (bytes, text or a path).
 
@@ -386,7 +352,4 @@ def design_from_urdf(data: bytes | str | Path) -> Design:
         data = data.read_bytes()
     if isinstance(data, str):
         data = data.encode("utf-8", "surrogatepass")
-    text = design_comment(data)
-    if text is None:
-        raise InvalidDesign([f"<urdf>: no '{_DESIGN_TAG}' comment; this URDF was not exported by decart"])
-    return loads(text.decode("utf-8", errors="replace"), source="urdf design comment")
+    return design_from_comment(data, "urdf")

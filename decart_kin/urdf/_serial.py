@@ -49,9 +49,9 @@ import yourdfpy
 
 from .. import conventions as C
 from ..conventions import KNEE_JOINT, SERIAL_LINKS, SERIAL_SUFFIX
-from ..design import Design, check_name, extras_problems
+from ..design import Design, check_name, design_comment, extras_problems
 from ..errors import DecartError, InvalidDesign, NotADecartLeg
-from ._build import build_robot, design_comment, design_from_urdf, urdf_bytes
+from ._build import build_robot, design_from_urdf, urdf_bytes
 from ._inertia import canonical, joint_motion, merge_inertials, origin
 from ._safe import parse_urdf, read_limited, validate_urdf_model
 

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from decart_kin.design import default_design
+from decart_kin.design import default_design, design_comment
 from decart_kin.errors import InvalidDesign
 from decart_kin.mjcf.build import design_from_mjcf, mjcf_bytes
-from decart_kin.urdf import design_comment
 
 from .timing import time_ratio
 

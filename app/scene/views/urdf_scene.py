@@ -1,4 +1,6 @@
-"""yourdfpy URDF objects ready to draw (:class:`~app.scene.leg.LegView`; pure glue, no kinematics).
+"""yourdfpy URDF objects ready to draw (:class:`~app.scene.views.leg.LegView`; pure glue, no kinematics).
+
+The objects are fresh copies from :func:`decart_kin.models.scene_robot`, the one way from a design to its models.
 
 A scene node is named after its URDF frame, under its parent's node; a visual named
 like its own link (the generated ``thigh``, ``shin``, ``foot``...) would take the
@@ -8,13 +10,10 @@ scene graph is built.
 
 from __future__ import annotations
 
-import io
-
 import yourdfpy
 
 from decart_kin.design import Design
-from decart_kin.models import serial_urdf_bytes
-from decart_kin.urdf import build_robot
+from decart_kin.models import scene_robot
 
 
 def _viewable(robot: yourdfpy.Robot) -> yourdfpy.URDF:
@@ -28,13 +27,12 @@ def _viewable(robot: yourdfpy.Robot) -> yourdfpy.URDF:
 
 def decart_urdf(design: Design) -> yourdfpy.URDF:
     """A fresh (mutable: posing changes it) URDF object of the DecARt leg of ``design``."""
-    return _viewable(build_robot(design))
+    return _viewable(scene_robot(design))
 
 
 def serial_urdf(design: Design) -> yourdfpy.URDF:
-    """A fresh URDF object of DecARt-S, from :func:`decart_kin.serial.serial_urdf_bytes`."""
-    parsed = yourdfpy.URDF.load(io.BytesIO(serial_urdf_bytes(design)), build_scene_graph=False, load_meshes=False)
-    return _viewable(parsed.robot)
+    """A fresh (mutable) URDF object of the DecARt-S leg of ``design``."""
+    return _viewable(scene_robot(design, serial=True))
 
 
 def node_path(urdf: yourdfpy.URDF, frame: str, root: str) -> str:
