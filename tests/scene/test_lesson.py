@@ -206,7 +206,7 @@ def test_the_handout_is_the_lesson_as_the_explorer_shows_it():
     from app.scene.teach.handout import handout
 
     doc = Path(__file__).resolve().parents[2] / "docs" / "teach.md"
-    assert doc.read_text(encoding="utf-8") == handout(), "run: python -m app.scene.lesson_handout > docs/teach.md"
+    assert doc.read_text(encoding="utf-8") == handout(), "run: python -m app.scene.teach.handout > docs/teach.md"
 
 
 def test_the_fast_step_runs_and_shows_fast_of_this_design_only(tab, wait_for):

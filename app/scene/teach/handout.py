@@ -71,7 +71,7 @@ def handout(design: Design | None = None) -> str:
         "Open the explorer (`decart serve`, then http://127.0.0.1:8000), go to the **Teach** tab and press "
         "**Next**. Each step sets the camera, highlights the parts it talks about, plays its animation (use "
         "play/pause, the time scrubber and the speed box) and shows a small chart. The figures below were "
-        "computed for the default design by `python -m app.scene.lesson_handout` (which writes this file); the "
+        "computed for the default design by `python -m app.scene.teach.handout` (which writes this file); the "
         "explorer shows the same figures live for the design being edited.",
         "",
         "Colours: motors by role (green: leg-pitch / swing, purple: leg-length, teal: ankle motors, grey-brown: "
@@ -109,7 +109,7 @@ def handout(design: Design | None = None) -> str:
 
 
 def main() -> int:  # pragma: no cover - writes the handout
-    """Print the handout (``python -m app.scene.lesson_handout > docs/teach.md``)."""
+    """Print the handout (``python -m app.scene.teach.handout > docs/teach.md``)."""
     sys.stdout.write(handout())
     return 0
 
