@@ -65,7 +65,7 @@ class FastFileJob:
 
     def leg(self, folder: Path):
         """The LegSpec of the file written into ``folder`` (raises InvalidInput for a file FAST cannot take)."""
-        from decart_kin.fast.leg import leg_from_urdf
+        from decart_kin.fast import leg_from_urdf
 
         name = Path(self.filename).name
         if name != self.filename or name in ("", ".", ".."):
@@ -77,7 +77,7 @@ class FastFileJob:
 
     def check(self) -> None:
         """Load the leg and bound the work now (InvalidInput -> 422), not only in the worker."""
-        from decart_kin.fast.params import check_work
+        from decart_kin.fast._params import check_work
 
         with tempfile.TemporaryDirectory(prefix="decart-upload-") as tmp:
             leg = self.leg(Path(tmp))

@@ -17,10 +17,10 @@ import statistics
 import time
 
 from decart_kin.design import default_design
-from decart_kin.fast import FastParams, TrialRunner, leg_for_design, leg_from_urdf
+from decart_kin.fast import FastParams, TrialRunner, fast_for_leg, leg_for_design, leg_from_urdf
+from decart_kin.fast._geometry import geometry_for
 from decart_kin.fast.peers import PEERS, example_robot_data_g1
 from decart_kin.fast.reference import ReferenceRunner
-from decart_kin.fast.search import fast_for_leg, geometry_for
 
 
 def legs():

@@ -22,8 +22,15 @@ import numpy as np
 
 from decart_kin.design import default_design
 from decart_kin.errors import InvalidInput
-from decart_kin.fast import FastParams, fast_for_design, fast_for_leg, first_non_monotone, leg_for_design, scan
-from decart_kin.fast.leg import leg_from_urdf
+from decart_kin.fast import (
+    FastParams,
+    fast_for_design,
+    fast_for_leg,
+    first_non_monotone,
+    leg_for_design,
+    leg_from_urdf,
+    scan,
+)
 from decart_kin.fast.peers import PEERS, peer_path, peers_dir
 
 REPO = Path(__file__).resolve().parents[1]

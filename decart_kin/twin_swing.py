@@ -10,7 +10,7 @@ import numpy as np
 from .conventions import ACTUATED_JOINTS
 from .design import Design
 from .errors import InvalidInput
-from .fast.swing import CubicSwing
+from .fast import CubicSwing
 from .kinematics import inverse_kinematics
 from .serial import serial_geometry, serial_ik
 

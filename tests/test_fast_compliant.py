@@ -14,14 +14,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from decart_kin.fast import FastParams
+from decart_kin.fast import FastParams, leg_from_urdf
+from decart_kin.fast._geometry import geometry_for
+from decart_kin.fast._search import default_runner
 from decart_kin.fast.compliant import CompliantTrialRunner
 from decart_kin.fast.constrained import LoopTrialRunner, constrained_step
 from decart_kin.fast.equilibrium import spring_torque, static_state
-from decart_kin.fast.leg import leg_from_urdf
 from decart_kin.fast.loops import loop_terms
 from decart_kin.fast.peers import peers_dir
-from decart_kin.fast.search import default_runner, geometry_for
 
 CASSIE = peers_dir() / "cassie" / "cassie_fixed.xml"
 LEG = "left-hip-roll,left-hip-yaw,left-hip-pitch,left-knee,left-shin,left-tarsus,left-foot"

@@ -8,8 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from decart_kin.fast import FastParams, TaskSpaceQP, leg_for_design
-from decart_kin.fast.leg import leg_from_urdf
+from decart_kin.fast import FastParams, TaskSpaceQP, leg_for_design, leg_from_urdf
 from decart_kin.fast.peers import PEERS, peer_path
 
 

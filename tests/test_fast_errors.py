@@ -10,7 +10,7 @@ import pytest
 
 from decart_kin.cli import main
 from decart_kin.errors import InvalidInput, InvalidModelFile
-from decart_kin.fast.leg import leg_from_urdf
+from decart_kin.fast import leg_from_urdf
 from decart_kin.fast.model_file import MAX_MODEL_BYTES
 from decart_kin.fast.peers import peers_dir
 
@@ -127,7 +127,7 @@ def test_loop_that_cannot_close(tmp_path):
     p = _cassie_edit(tmp_path, 'ref="58" range="50 170"', 'ref="58" range="150 170"')
     with pytest.raises(InvalidInput, match="loops of cassie_edit cannot close"):
         from decart_kin.fast import FastParams
-        from decart_kin.fast.search import geometry_for
+        from decart_kin.fast._geometry import geometry_for
 
         geometry_for(leg_from_urdf(p, "left-foot", "left-hip-pitch", LEG, "left-knee"), FastParams())
 
@@ -159,7 +159,7 @@ def test_negative_mass_in_an_mjcf(tmp_path):
 def test_flat_rule_that_cannot_be_achieved_names_the_joint(tmp_path):
     """Cassie's foot range narrowed so the flat foot needs an angle outside it."""
     from decart_kin.fast import FastParams
-    from decart_kin.fast.search import geometry_for
+    from decart_kin.fast._geometry import geometry_for
 
     p = _cassie_edit(tmp_path, '<joint name="left-foot" type="hinge" range="-140 -30"',
                      '<joint name="left-foot" type="hinge" range="-95 -85"')

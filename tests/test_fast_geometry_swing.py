@@ -11,8 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from decart_kin.errors import InvalidInput
-from decart_kin.fast import CubicSwing, FastParams, leg_for_design, swing_geometry
-from decart_kin.fast.leg import leg_from_urdf
+from decart_kin.fast import CubicSwing, FastParams, leg_for_design, leg_from_urdf, swing_geometry
 
 
 def _foot(leg, q):

@@ -14,12 +14,10 @@ import numpy as np
 import pytest
 
 from decart_kin.cli import main
-from decart_kin.fast import FastParams, fast_for_leg, leg_for_design
+from decart_kin.fast import CubicSwing, FastParams, fast_for_leg, leg_for_design, leg_from_urdf
+from decart_kin.fast._geometry import geometry_for
 from decart_kin.fast.constrained import LoopTrialRunner
-from decart_kin.fast.leg import leg_from_urdf
 from decart_kin.fast.peers import peers_dir
-from decart_kin.fast.search import geometry_for
-from decart_kin.fast.swing import CubicSwing
 
 CASSIE = peers_dir() / "cassie" / "cassie_fixed.xml"
 LEG = "left-hip-roll,left-hip-yaw,left-hip-pitch,left-knee,left-shin,left-tarsus,left-foot"

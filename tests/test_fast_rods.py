@@ -6,10 +6,9 @@ import numpy as np
 import pytest
 
 from decart_kin.errors import InvalidInput
-from decart_kin.fast import FastParams, fast_for_design, leg_for_design
+from decart_kin.fast import FastParams, TrialRunner, fast_for_design, leg_for_design
+from decart_kin.fast._geometry import geometry_for
 from decart_kin.fast.rod_limits import ANKLE_MOTORS, RodTaskSpaceQP
-from decart_kin.fast.search import geometry_for
-from decart_kin.fast.simulate import TrialRunner
 
 COARSE = FastParams(resolution_s=0.004, ankle_limits="rods")
 

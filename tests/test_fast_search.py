@@ -9,9 +9,8 @@ import threading
 import pytest
 
 from decart_kin.errors import Cancelled, InvalidInput
-from decart_kin.fast import FastParams, FastResult, fast_for_design, fast_for_urdf, first_non_monotone
+from decart_kin.fast import FastParams, FastResult, fast_for_design, fast_for_urdf, first_non_monotone, run_trial
 from decart_kin.fast.peers import PEERS, peer_path
-from decart_kin.fast.simulate import run_trial
 
 
 @pytest.fixture(scope="module")

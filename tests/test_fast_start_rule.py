@@ -11,8 +11,7 @@ import numpy as np
 import pytest
 
 from decart_kin.errors import InvalidInput
-from decart_kin.fast import FastParams, leg_for_design, swing_geometry
-from decart_kin.fast.leg import leg_from_urdf
+from decart_kin.fast import FastParams, leg_for_design, leg_from_urdf, swing_geometry
 from decart_kin.fast.loops import loop_residual
 from decart_kin.fast.peers import PEERS, peer_path, peers_dir
 
@@ -103,7 +102,7 @@ def test_both_rules_share_the_swing(name, design):
 
 @pytest.mark.parametrize("rule", ["leg_tilt", "flat"])
 def test_posture_target_follows_the_rule(design, rule):
-    from decart_kin.fast.simulate import PostureTarget
+    from decart_kin.fast._simulate import PostureTarget
 
     leg = leg_for_design(design)
     P = FastParams(start_foot=rule)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from decart_kin.fast import FastParams, fast_for_design
-from decart_kin.fast.search import MAX_TRAJECTORY_SAMPLES
+from decart_kin.fast._search import MAX_TRAJECTORY_SAMPLES
 
 
 def _model(design, serial: bool):

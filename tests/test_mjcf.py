@@ -16,7 +16,7 @@ from decart_kin import cli
 from decart_kin.conventions import MOTORS
 from decart_kin.design import default_design
 from decart_kin.mjcf import LOOPS, build_spec, compile_model, design_from_mjcf, mjcf_bytes, motor_joints
-from decart_kin.mjcf.linkage import PIVOT_MASS_KG, ROD_BODIES, ROD_MASS_KG
+from decart_kin.mjcf._linkage import PIVOT_MASS_KG, ROD_BODIES, ROD_MASS_KG
 from decart_kin.mjcf.sim import assembled_qpos, loop_residuals
 from decart_kin.models import serial_urdf_bytes
 from decart_kin.urdf import build_robot, parse_urdf

@@ -14,7 +14,7 @@ import pytest
 from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.design import default_design
 from decart_kin.mjcf import compile_model
-from decart_kin.mjcf.linkage import ROD_BODIES
+from decart_kin.mjcf._linkage import ROD_BODIES
 from decart_kin.mjcf.sim import assembled_qpos
 from decart_kin.mjcf.validate import ankle_drive, free_swing, leg_length_sweep, mimic_urdf_swing
 from decart_kin.models import design_urdf_bytes, pinocchio_model

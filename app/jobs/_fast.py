@@ -90,7 +90,7 @@ class FastJob:
 def fast_job(design: Design, serial: bool, params: Mapping[str, Any] | FastParams | None = None,
              hint_s: float | None = None) -> FastJob:
     """A FAST job on ``design``; bad or too costly parameters are refused here (InvalidInput), not in the worker."""
-    from decart_kin.fast.params import check_work
+    from decart_kin.fast._params import check_work
 
     fp = params if isinstance(params, FastParams) else fast_params(params)
     check_work(fp)

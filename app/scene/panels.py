@@ -12,9 +12,9 @@ from .compare.panel import ComparePanel
 from .design.panel import DesignPanel
 from .export.panel import ExportPanel
 from .fast.panel import FastPanel
-from .pose.named_poses import NamedPosesBox
+from .named_poses import NamedPosesBox
 from .pose.panel import PosePanel
-from .rods.overlay import RodsOverlay
+from .rods.panel import RodsOverlay
 from .session import Session
 from .study.panel import StudyPanel
 from .teach.panel import TeachPanel

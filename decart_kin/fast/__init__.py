@@ -9,14 +9,14 @@ Public API::
     from decart_kin.fast import FastParams, FastResult, LegSpec, fast_for_design, fast_for_urdf
 """
 
-from .controller import QPProblem, QPSolution, TaskSpaceQP
-from .geometry import SwingGeometry, swing_geometry
-from .leg import ActuatorLimit, LegSpec, LoopConstraint, leg_for_design, leg_from_urdf
-from .params import AnkleLimits, FastParams, Springs, StartFoot
-from .result import FastResult, FastStatus, Limiting, LimitKind, ModelInfo, Trajectory
-from .search import fast_for_design, fast_for_leg, fast_for_urdf, first_non_monotone, scan
-from .simulate import Cancel, Saturation, SaturationKind, TrialResult, TrialRunner, run_trial
-from .swing import CubicSwing
+from ._controller import QPProblem, QPSolution, TaskSpaceQP
+from ._geometry import SwingGeometry, swing_geometry
+from ._leg import ActuatorLimit, LegSpec, LoopConstraint, leg_for_design, leg_from_urdf
+from ._params import AnkleLimits, FastParams, Springs, StartFoot
+from ._result import FastResult, FastStatus, Limiting, LimitKind, ModelInfo, Trajectory
+from ._search import fast_for_design, fast_for_leg, fast_for_urdf, first_non_monotone, scan
+from ._simulate import Cancel, Saturation, SaturationKind, TrialResult, TrialRunner, run_trial
+from ._swing import CubicSwing
 
 __all__ = [
     "ActuatorLimit",

@@ -27,13 +27,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InvalidInput
+from ._controller import QPProblem, QPSolution
+from ._geometry import SwingGeometry, geometry_for
+from ._leg_spec import LegSpec
+from ._params import FastParams
+from ._simulate import PostureTarget
 from .constrained import LoopTaskSpaceQP, LoopTrialRunner, constrained_step
-from .controller import QPProblem, QPSolution
-from .geometry import SwingGeometry, geometry_for
-from .leg_spec import LegSpec
 from .loops import gauss_newton_closure, passive_v
-from .params import FastParams
-from .simulate import PostureTarget
 
 
 class MotorSideQP:

@@ -36,13 +36,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from .controller import BIG, QPProblem, QPSolution, TaskSpaceQP
+from ._controller import BIG, QPProblem, QPSolution, TaskSpaceQP
+from ._geometry import SwingGeometry
+from ._leg import LegSpec
+from ._params import FastParams
+from ._simulate import Cancel, TrialResult, TrialRunner
 from .equilibrium import spring_index
-from .geometry import SwingGeometry
-from .leg import LegSpec
 from .loops import loop_residual, loop_terms
-from .params import FastParams
-from .simulate import Cancel, TrialResult, TrialRunner
 
 #: Weight of |λ|² in the constrained QP (strict convexity only).
 LAMBDA_WEIGHT = 1e-12

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .leg_spec import LegSpec
+from ._leg_spec import LegSpec
 from .loops import loop_terms, passive_v
 
 

@@ -44,7 +44,7 @@ class LegGuess:
 
 
 def _model(path: Path):
-    from .leg_spec import pinocchio_module
+    from ._leg_spec import pinocchio_module
     from .model_file import read_model_file
 
     pin = pinocchio_module()

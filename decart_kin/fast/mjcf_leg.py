@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidModelFile
-from .leg_spec import LegSpec, LoopConstraint, guess_knee
+from ._leg_spec import LegSpec, LoopConstraint, guess_knee
 from .model_file import check_inertias, check_mass_matrix, check_mjcf_bodies
 
 

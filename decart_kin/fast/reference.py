@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .controller import BIG, scaled_limits
-from .geometry import SwingGeometry
-from .leg import LegSpec
-from .params import FastParams
-from .simulate import Cancel, TrialResult, check_cancel
-from .swing import CubicSwing
+from ._controller import BIG, scaled_limits
+from ._geometry import SwingGeometry
+from ._leg import LegSpec
+from ._params import FastParams
+from ._simulate import Cancel, TrialResult, check_cancel
+from ._swing import CubicSwing
 
 
 class ReferenceRunner:

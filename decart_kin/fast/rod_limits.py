@@ -23,9 +23,9 @@ import numpy as np
 
 from ..design import Design
 from ..errors import InvalidInput
-from .controller import BIG, QPProblem, QPSolution, TaskSpaceQP
-from .leg import LegSpec
-from .params import FastParams
+from ._controller import BIG, QPProblem, QPSolution, TaskSpaceQP
+from ._leg import LegSpec
+from ._params import FastParams
 
 ANKLE_MOTORS = ("ankle_motor_a", "ankle_motor_b")
 LEG_LENGTH_MOTOR = "leg_length_motor"

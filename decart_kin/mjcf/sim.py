@@ -22,7 +22,7 @@ from ..conventions import ACTUATED_JOINTS
 from ..design import Design
 from ..errors import InvalidInput
 from ..rods import MOTOR_NAMES, ROD_NAMES, solve_rods
-from .linkage import GEAR_RATIO, LOOPS
+from ._linkage import GEAR_RATIO, LOOPS
 
 
 @dataclass(frozen=True)

@@ -29,7 +29,7 @@ import numpy as np
 from ..conventions import ACTUATED_JOINTS
 from ..design import Design, default_design
 from ..rods import forward_rods, inverse_motor_angles
-from .build import compile_model
+from ._build import compile_model
 from .sim import LoopProbe, assembled_qpos, qpos_index
 
 #: PD gains on the six motors (hip yaw, hip roll, leg pitch, leg length, ankle a, ankle b) [N·m/rad], [N·m·s/rad].
@@ -233,7 +233,7 @@ def mimic_urdf_swing(
     as loaded); the MJCF export makes only the foot collidable.
     """
     from ..conventions import MIMIC_JOINTS
-    from .build import LOOP_SOLIMP, LOOP_SOLREF, TIMESTEP_S
+    from ._build import LOOP_SOLIMP, LOOP_SOLREF, TIMESTEP_S
 
     m = mujoco.MjModel.from_xml_string(urdf.decode("utf-8"))
     if not contacts:

@@ -9,9 +9,9 @@ Public API::
 Results go to ``DIR/results.parquet`` (one row per point; see docs/study.md for the columns).
 """
 
-from .execute import Backend, DaskBackend, LocalPool, make_backend
-from .run import StudyInterrupted, StudySummary, point_id, run_study
-from .space import Axis, Choice, Range, Space, space_from_args
+from ._execute import Backend, DaskBackend, LocalPool, make_backend
+from ._run import StudyInterrupted, StudySummary, point_id, run_study
+from ._space import Axis, Choice, Range, Space, space_from_args
 
 __all__ = [
     "Axis",

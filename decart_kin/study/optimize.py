@@ -26,10 +26,10 @@ from ..actuators import load_catalogue
 from ..conventions import MOTORS
 from ..design import Design, default_design, dumps
 from ..errors import InvalidInput
+from ._execute import Backend, LocalPool
+from ._run import point_id
+from ._space import parse_sample
 from .evaluate import PointTask, evaluate_batch
-from .execute import Backend, LocalPool
-from .run import point_id
-from .space import parse_sample
 from .store import ResultStore, schema
 
 Objective = Literal["pareto", "fast"]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import viser.transforms as vtf
 
-from app.scene.rods.overlay import drawn_points
+from app.scene.rods.panel import drawn_points
 from app.scene.teach.steps import STEPS
 from app.scene.views.axis import AXIS_OVERSHOOT
 from app.scene.views.knee import KneeView

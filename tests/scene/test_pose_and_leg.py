@@ -145,7 +145,7 @@ def test_rod_stage_labels_show_the_loaded_rod_and_catch_up_when_they_show_again(
     Without roll channel B's label reads for both; with roll each channel has its own, placed at its
     loaded rod's middle and reading its own margin, also after poses spent hidden.
     """
-    from app.scene.rods.overlay import STAGE_LABELS, stage_text
+    from app.scene.rods.panel import STAGE_LABELS, stage_text
 
     s, rods = tab.session, tab.panels.rods
 

@@ -6,7 +6,7 @@ import pytest
 
 from decart_kin.design import default_design, design_comment
 from decart_kin.errors import InvalidDesign
-from decart_kin.mjcf.build import design_from_mjcf, mjcf_bytes
+from decart_kin.mjcf import design_from_mjcf, mjcf_bytes
 
 from .timing import time_ratio
 

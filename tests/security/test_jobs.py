@@ -11,7 +11,7 @@ from app.jobs import FINISHED, JobLimits, JobManager, JobRefused, fast_job
 from decart_kin.design import default_design
 from decart_kin.errors import InvalidInput
 from decart_kin.fast import FastParams, fast_for_design
-from decart_kin.fast.params import MAX_WORK_STEPS, check_work, fast_work
+from decart_kin.fast._params import MAX_WORK_STEPS, check_work, fast_work
 
 from .jobfns import Allocate, Die, Sleep
 

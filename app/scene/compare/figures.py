@@ -14,7 +14,7 @@ from decart_kin.fast import FastResult
 from decart_kin.rods import solve_rods
 
 from ..events import LEGS, LegName
-from ..fast.format import limiting_text
+from ..fast_text import limiting_text
 
 MOTORS = ("leg_pitch_motor", "leg_length_motor")
 

@@ -23,7 +23,7 @@ from decart_kin.errors import InvalidDesign, UnreachableTarget
 
 from ...api.deps import MAX_TEXT_BYTES
 from ..events import DesignChanged, FastUpdated
-from ..fast.format import summary_line
+from ..fast_text import summary_line
 from ..refusal import Refusal, explain, nearest_accepted
 from ..session import Session
 

@@ -17,9 +17,9 @@ from decart_kin.fast import FastResult
 from decart_kin.fast.plot import limit_chart
 
 from ..events import LEGS, AnimationStopped, FastFinished, FastUpdated, FastWanted, LegName
+from ..fast_text import limiting_text, results_table, trial_lines
 from ..session import Session
 from .chart import charts
-from .format import limiting_text, results_table, trial_lines
 from .replay import REPLAY_SPEEDS, FastReplay
 from .robot import RobotRow
 from .runs import FastRuns

@@ -13,8 +13,8 @@ from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.fast import FastResult
 
 from ..events import AnimationFrame, FastFinished, LegName
+from ..fast_text import Swing, swing_of
 from ..session import Session
-from .format import Swing, swing_of
 
 #: replay speeds: label -> swing seconds per wall-clock second
 REPLAY_SPEEDS = {"1x": 1.0, "0.25x": 0.25, "0.1x": 0.1}

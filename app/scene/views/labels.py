@@ -32,7 +32,7 @@ from decart_kin.rods import solve_rods
 from decart_kin.serial import serial_ik
 
 from ..camera import PRESETS, frame_box, leg_box, preset_view
-from ..rods.overlay import drawn_points, stage_labels
+from ..rods.panel import drawn_points, stage_labels
 from ..target import Target, default_target
 from .label_layout import FONT_SCALE, Anchor, FixedText, LayoutView, link_frames, place_labels
 from .leg import LegView

@@ -39,8 +39,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .leg import LegSpec
-from .params import FastParams
+from ._leg import LegSpec
+from ._params import FastParams
 
 #: Stand-in for an infinite bound in proxsuite.
 BIG = 1e20

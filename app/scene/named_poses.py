@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from decart_kin.poses import NamedPose, named_poses
 
-from ..session import Session
+from .session import Session
 
 
 class NamedPosesBox:

@@ -15,12 +15,12 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InvalidInput, InvalidModelFile
+from ._geometry import SwingGeometry, geometry_for
+from ._leg import LegSpec, leg_for_design, leg_from_urdf
+from ._params import FastParams
+from ._result import FastResult, FastStatus, Limiting, ModelInfo, Trajectory
+from ._simulate import Cancel, TrialResult, TrialRunner, check_cancel
 from .equilibrium import static_state
-from .geometry import SwingGeometry, geometry_for
-from .leg import LegSpec, leg_for_design, leg_from_urdf
-from .params import FastParams
-from .result import FastResult, FastStatus, Limiting, ModelInfo, Trajectory
-from .simulate import Cancel, TrialResult, TrialRunner, check_cancel
 
 if TYPE_CHECKING:
     from ..design import Design

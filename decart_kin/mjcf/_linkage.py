@@ -32,7 +32,7 @@ import numpy as np
 from ..conventions import MIMIC_JOINTS
 from ..design import Design
 from ..rods import MOTOR_NAMES, ROD_NAMES, solve_rods
-from .tree import VISUAL_GROUP, Tree
+from ._tree import VISUAL_GROUP, Tree
 
 #: knee_lower / knee_upper: the gear pair's ratio in joint coordinates (equal gears in mesh).
 GEAR_RATIO: float = MIMIC_JOINTS["knee_lower"][1] / MIMIC_JOINTS["knee_upper"][1]

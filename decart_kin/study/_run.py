@@ -17,10 +17,10 @@ from typing import Any
 
 from ..design import Design, default_design, dumps
 from ..errors import DecartError, InvalidInput
+from ._execute import Backend, LocalPool
+from ._space import Space
 from .evaluate import LEGS, PointTask, evaluate_batch
-from .execute import Backend, LocalPool
 from .schedule import LaneScheduler
-from .space import Space
 from .store import ResultStore, schema
 
 

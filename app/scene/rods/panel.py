@@ -21,7 +21,7 @@ from decart_kin.errors import DecartError
 from decart_kin.rods import MOTOR_NAMES, ROD_NAMES, ROD_SETS, RodState, solve_rods
 
 from ..events import DesignChanged, LessonFocus, PoseChanged
-from ..pose.named_poses import NamedPosesBox
+from ..named_poses import NamedPosesBox
 from ..session import Session
 from ..target import PoseUpdate
 from ..theme import FRONT_BLUE, INACTIVE_GREY, REAR_RED

@@ -23,8 +23,8 @@ from ..conventions import ACTUATED_JOINTS, JOINT_MOTOR, MOTORS
 from ..design import Design, design_comment_text, design_from_comment
 from ..errors import InvalidDesign
 from ..urdf import build_robot
-from .linkage import add_knee, add_rods
-from .tree import add_tree
+from ._linkage import add_knee, add_rods
+from ._tree import add_tree
 
 Variant = Literal["decart", "serial"]
 #: Integration step [s]; the loops' time constant is 2 steps (MuJoCo's stiffest stable choice).

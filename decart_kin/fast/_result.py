@@ -11,9 +11,9 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from .leg import ActuatorLimit
-from .params import FastParams
-from .simulate import Saturation, TrialResult
+from ._leg import ActuatorLimit
+from ._params import FastParams
+from ._simulate import Saturation, TrialResult
 
 #: Outcome of a FAST search.
 FastStatus = Literal["ok", "at_lower_bound", "no_passing_duration"]

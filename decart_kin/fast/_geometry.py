@@ -34,10 +34,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInput
+from ._leg import LegSpec, joint_axis_world
+from ._params import FastParams, StartFoot
 from .equilibrium import static_equilibrium
-from .leg import LegSpec, joint_axis_world
 from .loops import close_loops, loop_terms, passive_v
-from .params import FastParams, StartFoot
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ import numpy as np
 
 from decart_kin.fast import FastResult
 
-from ..events import LEGS, FastUpdated, LegName
+from .events import LEGS, FastUpdated, LegName
 
 
 @dataclass(frozen=True)

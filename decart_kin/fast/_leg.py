@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InvalidInput, InvalidModelFile
-from .leg_spec import ActuatorLimit, LegSpec, LoopConstraint, frame_id, guess_knee, pinocchio_module
+from ._leg_spec import ActuatorLimit, LegSpec, LoopConstraint, frame_id, guess_knee, pinocchio_module
 
 if TYPE_CHECKING:
     from ..design import Design

@@ -21,11 +21,11 @@ from typing import Any, Literal, Protocol
 import numpy as np
 
 from ..errors import Cancelled
-from .controller import BIG, TaskSpaceQP
-from .geometry import SwingGeometry
-from .leg import LegSpec
-from .params import FastParams
-from .swing import CubicSwing
+from ._controller import BIG, TaskSpaceQP
+from ._geometry import SwingGeometry
+from ._leg import LegSpec
+from ._params import FastParams
+from ._swing import CubicSwing
 
 #: A limit reached in a trial: a joint's torque or speed, or (``ankle_limits=rods``) an ankle motor's.
 SaturationKind = Literal["torque", "velocity", "motor_torque", "motor_velocity"]
