@@ -42,7 +42,7 @@ from ._ik_targets import (
 from .conventions import ACTUATED_JOINTS, MIMIC_JOINTS
 from .design import Design
 from .errors import InvalidInput, UnreachableTarget
-from .rotations import rot_x, rot_y, rot_z, rotation_rpy, rpy_from_rotation
+from .rotations import rot_x, rot_y, rot_z, rpy_from_rotation
 
 #: The IK forms: the exact closed form, or the paper's equations as printed.
 Form = Literal["exact", "published"]
@@ -61,8 +61,6 @@ __all__ = [
     "ik_single",
     "inverse_kinematics",
     "joint_dict",
-    "rotation_rpy",
-    "rpy_from_rotation",
 ]
 _LIMIT_TOL = 1e-12  # [rad] slack on joint limits for rounding
 

@@ -35,8 +35,6 @@ from .paths import REPO_SERIAL_URDF, REPO_URDF
 from .urdf import build_robot, to_serial, urdf_bytes
 
 __all__ = [
-    "REPO_SERIAL_URDF",
-    "REPO_URDF",
     "design_urdf",
     "design_urdf_bytes",
     "design_urdf_path",

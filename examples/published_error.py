@@ -24,7 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from decart_kin.design import default_design
-from decart_kin.kinematics import forward_kinematics, inverse_kinematics, rotation_rpy
+from decart_kin.kinematics import forward_kinematics, inverse_kinematics
+from decart_kin.rotations import rotation_rpy
 
 
 def published_variant(design, p, rpy, level: str) -> np.ndarray:

@@ -26,6 +26,8 @@ def test_the_command_lists_the_graph_and_the_counts():
     assert out.returncode == 0, out.stdout + out.stderr
     assert "decart_kin.design -> " in out.stdout
     assert "cycles: 0" in out.stdout and "decart_kin -> app imports: 0" in out.stdout
+    assert "names with two import paths: 0" in out.stdout and "panel imports: 0" in out.stdout
+    assert "app -> decart_kin.commands imports: 0" in out.stdout
 
 
 def _tree(tmp_path: Path, files: dict[str, str]) -> Path:
@@ -53,3 +55,38 @@ def test_cycles_lazy_imports_and_upward_imports_are_found(tmp_path):
     assert graph.upward() == [("decart_kin.d", "app.main")]
     assert graph.edges["app.main"] == {"decart_kin.c"}
     assert graph.edges["decart_kin.e"] == set()  # a module not in the tree is no edge (not its package)
+
+
+def test_a_name_with_two_import_paths_a_panel_importing_a_panel_and_an_app_command_import_are_found(tmp_path):
+    root = _tree(tmp_path, {
+        "decart_kin/__init__.py": "",
+        "decart_kin/pkg/__init__.py": "from ._impl import A\nfrom .pub import B\n__all__ = ['A', 'B']\n",
+        "decart_kin/pkg/_impl.py": "class A: ...\n",  # re-exported from a private module: one path
+        "decart_kin/pkg/pub.py": "class B: ...\n",  # re-exported from a public module: two paths
+        "decart_kin/other.py": "from .pkg import A\n",  # imports A, exports nothing of it (no __all__)
+        "decart_kin/commands/__init__.py": "",
+        "decart_kin/commands/run.py": "def parse(): ...\n",
+        "app/__init__.py": "",
+        "app/scene/__init__.py": "",
+        "app/scene/session.py": "",
+        "app/scene/fast/__init__.py": "",
+        "app/scene/fast/panel.py": "from ..study.panel import x\nfrom ..session import y\n",
+        "app/scene/study/__init__.py": "",
+        "app/scene/study/panel.py": "from ..fast import panel\n",
+        "app/scene/views/__init__.py": "",
+        "app/scene/views/labels.py": "from ..study.panel import z\n",
+        "app/tool.py": "from decart_kin.commands.run import parse\n",
+    })
+    graph = build_graph(root)
+    assert graph.two_paths() == [("decart_kin.pkg.pub:B", ["decart_kin.pkg", "decart_kin.pkg.pub"])]
+    assert graph.panel_imports() == [("app.scene.fast.panel", "app.scene.study.panel"),
+                                     ("app.scene.study.panel", "app.scene.fast.panel"),
+                                     ("app.scene.views.labels", "app.scene.study.panel")]
+    assert graph.command_imports() == [("app.tool", "decart_kin.commands.run")]
+
+
+def test_this_repository_has_no_name_with_two_paths_no_panel_import_and_no_app_command_import():
+    graph = build_graph()
+    assert graph.two_paths() == []
+    assert graph.panel_imports() == []
+    assert graph.command_imports() == []

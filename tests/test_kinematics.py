@@ -11,14 +11,8 @@ from hypothesis import strategies as st
 
 from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.errors import DecartError, InvalidInput, UnreachableTarget
-from decart_kin.kinematics import (
-    forward_kinematics,
-    ik_single,
-    inverse_kinematics,
-    joint_dict,
-    rotation_rpy,
-    rpy_from_rotation,
-)
+from decart_kin.kinematics import forward_kinematics, ik_single, inverse_kinematics, joint_dict
+from decart_kin.rotations import rotation_rpy, rpy_from_rotation
 
 
 def _rot_err(Ra, Rb) -> float:

@@ -82,7 +82,7 @@ def test_fk_matches_pinocchio(q):
 @given(joint_vectors)
 def test_ik_reaches_pinocchio_targets_to_1e_9(spin, q):
     p, R, _ = spin(q)
-    from decart_kin.kinematics import rpy_from_rotation
+    from decart_kin.rotations import rpy_from_rotation
 
     rpy = rpy_from_rotation(R)
     q_ik = serial_ik(DESIGN, p, rpy)
@@ -98,7 +98,7 @@ MIN_REACHABLE_TASK_SAMPLES = 60
 
 
 def test_ik_of_drawn_sole_targets_is_exact_or_says_why(spin):
-    from decart_kin.kinematics import rotation_rpy
+    from decart_kin.rotations import rotation_rpy
 
     rng = np.random.default_rng(5)
     n = 200

@@ -37,19 +37,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def parse_params(items: list[str]):
-    """FastParams from ``NAME=VALUE`` strings (:meth:`FastParams.from_mapping`); errors name the key and range."""
-    from ..fast import FastParams
-
-    values: dict[str, str] = {}
-    for item in items:
-        name, sep, text = item.partition("=")
-        if not sep or not name.strip():
-            raise InvalidInput(f"--param {item[:80]!r}: expected NAME=VALUE (e.g. --param start_foot=flat)")
-        values[name.strip()] = text
-    return FastParams.from_mapping(values)
-
-
 class _Bar:
     def __init__(self, width: int = 30):
         self.width = width
@@ -65,9 +52,9 @@ class _Bar:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``decart fast`` with parsed arguments; returns the exit status."""
-    from ..fast import fast_for_design, fast_for_urdf
+    from ..fast import FastParams, fast_for_design, fast_for_urdf
 
-    params = parse_params(args.param)
+    params = FastParams.from_items(args.param)
     if args.plot and not args.plot.lower().endswith(".png"):
         raise InvalidInput(f"plot file {args.plot!r} must end in .png")
     progress = None if args.json else _Bar()

@@ -13,7 +13,8 @@ import argparse
 import numpy as np
 
 from ..conventions import SOLE_FRAME
-from ..kinematics import FORMS, inverse_kinematics, joint_dict, rotation_rpy
+from ..kinematics import FORMS, inverse_kinematics, joint_dict
+from ..rotations import rotation_rpy
 from ._common import add_design_arg, design_of, finite_float, print_json
 
 

@@ -43,14 +43,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run or continue the optimisation and print its summary."""
     from ..errors import InvalidInput
+    from ..fast import FastParams
     from ..study import make_backend
     from ..study.optimize import parse_space, run_optimize
-    from .fast import parse_params
 
     if not args.out:
         raise InvalidInput("-o DIR is required (the results directory)")
     space = parse_space(args.space)
-    params = parse_params(args.param)
+    params = FastParams.from_items(args.param)
     base = design_of(args)
     if args.plot:
         from ..study.plot import require_matplotlib

@@ -57,8 +57,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the study and print the summary (JSON with ``--json``)."""
     from ..errors import InvalidInput
+    from ..fast import FastParams
     from ..study import StudyInterrupted, make_backend, run_study, space_from_args
-    from .fast import parse_params
 
     if args.list_actuators:
         from ..actuators import load_catalogue
@@ -70,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.out:
         raise InvalidInput("-o DIR is required (the results directory)")
     space = space_from_args(args.vary, args.sample, args.actuator, args.n, args.method, args.seed)
-    params = parse_params(args.param)
+    params = FastParams.from_items(args.param)
     base = design_of(args)
     if args.batch is not None and not 1 <= args.batch <= 1000:
         raise InvalidInput(f"--batch {args.batch}: out of range; valid range [1, 1000]")

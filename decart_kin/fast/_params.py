@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
@@ -198,6 +198,20 @@ class FastParams:
         if problems:
             raise InvalidInput("invalid FastParams: " + "; ".join(problems))
         return cls(**changes)
+
+    @classmethod
+    def from_items(cls, items: Iterable[str]) -> FastParams:
+        """FastParams from ``NAME=VALUE`` strings (the CLI's ``--param``, the app's form) by :meth:`from_mapping`.
+
+        Raises InvalidInput naming an item that is not ``NAME=VALUE``, else as :meth:`from_mapping` does.
+        """
+        values: dict[str, str] = {}
+        for item in items:
+            name, sep, text = item.partition("=")
+            if not sep or not name.strip():
+                raise InvalidInput(f"--param {item[:80]!r}: expected NAME=VALUE (e.g. --param start_foot=flat)")
+            values[name.strip()] = text
+        return cls.from_mapping(values)
 
     def replace(self, **changes: Any) -> FastParams:
         """A copy with some fields changed (validated)."""

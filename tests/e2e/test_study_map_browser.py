@@ -16,7 +16,7 @@ pytestmark = MARKS
 @pytest.mark.slow
 def test_click_on_the_map_loads_that_design(page, server, tmp_path):
     from app.scene.camera import frame_box, leg_box
-    from app.scene.study.map import SIDE, placement
+    from app.scene.views.map_place import SIDE, placement
     from decart_kin.design import default_design
     from decart_kin.study.picture import render_picture
 

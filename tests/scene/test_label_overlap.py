@@ -94,7 +94,7 @@ def test_label_texts_do_not_overlap_in_the_study_side_view(tab, name, kind):
     from study_files import KEYS, grid_rows  # tests/study_files.py
 
     from app.scene.camera import frame_box, leg_box
-    from app.scene.study.map import SIDE
+    from app.scene.views.map_place import SIDE
     from decart_kin.study.picture import render_picture
 
     s, scene = tab.session, tab.panels.teach.scene

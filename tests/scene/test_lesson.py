@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import viser.transforms as vtf
 
-from app.scene.rods.panel import drawn_points
 from app.scene.teach.steps import STEPS
 from app.scene.views.axis import AXIS_OVERSHOOT
 from app.scene.views.knee import KneeView
+from app.scene.views.rod_marks import drawn_points
 from decart_kin.capability import capability
 from decart_kin.conventions import SERIAL_ACTUATED_JOINTS
 from decart_kin.kinematics import forward_kinematics

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import viser.transforms as vtf
 
-from decart_kin.kinematics import forward_kinematics, ik_single, rotation_rpy
+from decart_kin.kinematics import forward_kinematics, ik_single
+from decart_kin.rotations import rotation_rpy
 
 
 def test_gizmo_drag_drives_the_ik_like_the_sliders(tab):
@@ -145,7 +146,7 @@ def test_rod_stage_labels_show_the_loaded_rod_and_catch_up_when_they_show_again(
     Without roll channel B's label reads for both; with roll each channel has its own, placed at its
     loaded rod's middle and reading its own margin, also after poses spent hidden.
     """
-    from app.scene.rods.panel import STAGE_LABELS, stage_text
+    from app.scene.views.rod_marks import STAGE_LABELS, stage_text
 
     s, rods = tab.session, tab.panels.rods
 

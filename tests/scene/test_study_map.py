@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from study_files import KEYS, grid_rows, parquet_bytes
 
-from app.scene.study.map import MapPlacement, placement, ray_to_pixel
+from app.scene.views.map_place import MapPlacement, placement, ray_to_pixel
 
 pytest.importorskip("matplotlib")
 

@@ -23,9 +23,8 @@ from typing import Any
 import viser
 from pydantic import ValidationError
 
-from decart_kin.commands.fast import parse_params
 from decart_kin.errors import DecartError, InvalidInput
-from decart_kin.fast import FastResult
+from decart_kin.fast import FastParams, FastResult
 
 from ...fast_upload import FILENAME_PATTERN, MAX_UPLOAD_CHARS, ModelUpload, fast_file_job
 from ...jobs import FastJobResult, client_key
@@ -84,7 +83,7 @@ def parse_form(name: str, text: str, foot: str, hip: str, leg: str, knee: str, p
                                          f"got {joints}")
     items = [p.strip() for p in params[:4096].split(",") if p.strip()]
     try:
-        fp = parse_params(items)
+        fp = FastParams.from_items(items)
     except InvalidInput as exc:
         raise FieldRefused("params", str(exc).replace("--param ", "")) from None
     try:

@@ -32,11 +32,12 @@ from decart_kin.rods import solve_rods
 from decart_kin.serial import serial_ik
 
 from ..camera import PRESETS, frame_box, leg_box, preset_view
-from ..rods.panel import drawn_points, stage_labels
 from ..target import Target, default_target
 from .label_layout import FONT_SCALE, Anchor, FixedText, LayoutView, link_frames, place_labels
 from .leg import LegView
+from .map_place import SIDE, placement
 from .parts import motor_spots
+from .rod_marks import drawn_points, stage_labels
 
 Vec = tuple[float, float, float]
 LEADER_RGB = (90, 90, 90)
@@ -118,8 +119,6 @@ def _reach(design: Design) -> float:
 
 def decart_views(design: Design) -> tuple[LayoutView, ...]:
     """The views DecARt's labels must read in: each preset alone and with DecARt-S beside; the Study side views."""
-    from ..study.map import SIDE, placement  # the Study map imports the session; only its geometry is needed
-
     reach = _reach(design)
     views = []
     for preset in PRESETS[:3]:
@@ -259,7 +258,7 @@ def _serial_labels(key: _SameLayout, targets: tuple[Target, ...] | None) -> tupl
     poses, qs, dposes = [], [], []
     for t, q in _decart_poses(design, _targets(design, targets)):
         try:
-            qs_ = serial_ik(design, [t.x, t.y, -t.height], [t.roll, t.pitch, t.yaw])
+            qs_ = serial_ik(design, t.position_m, t.rpy_rad)
         except DecartError:
             continue
         poses.append(link_frames(urdf, dict(zip(SERIAL_ACTUATED_JOINTS, (float(v) for v in qs_), strict=True))))
