@@ -22,13 +22,15 @@ import viser.transforms as vtf
 from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.design import Design
 from decart_kin.errors import UnreachableTarget
-from decart_kin.kinematics import FKResult, forward_kinematics, rpy_from_rotation
+from decart_kin.kinematics import FKResult, forward_kinematics
+from decart_kin.rotations import rpy_from_rotation
+from decart_kin.sole import boundary_target, standing_pose
 
 from ..state import ExplorerState
 from .animate import Animator
 from .events import AnimationOwner, AnimationStopped, DesignChanged, EventBus, PoseChanged, SessionClosed
 from .quaternions import wxyz_from_matrix
-from .target import PoseSource, PoseUpdate, Target, standing_pose
+from .target import PoseSource, PoseUpdate, Target
 from .theme import UNREACHABLE_RED
 from .views.leg import LegView
 from .views.urdf_scene import decart_urdf
@@ -175,24 +177,8 @@ class Session:
                 q = target.solve(self.design)
                 return self.apply(q, target, True, "", source, requested=target)
             except UnreachableTarget as exc:
-                reached, q = self._boundary(self.reached, target)
+                reached, q = boundary_target(self.design, self.reached, target)
                 return self.apply(q, reached, False, str(exc), source, requested=target)
-
-    def _boundary(self, start: Target, goal: Target) -> tuple[Target, tuple[float, ...]]:
-        """The last reachable target on the straight way from ``start`` (reachable) to ``goal`` (bisection)."""
-        try:
-            best_q = start.solve(self.design)
-        except UnreachableTarget:  # the design changed under us: start from its standing pose
-            start, best_q = standing_pose(self.design)
-        best, lo, hi = start, 0.0, 1.0
-        for _ in range(14):
-            mid = 0.5 * (lo + hi)
-            t = start.toward(goal, mid)
-            try:
-                best_q, best, lo = t.solve(self.design), t, mid
-            except UnreachableTarget:
-                hi = mid
-        return best, best_q
 
     def set_joints(self, q: Sequence[float], source: PoseSource = "joints") -> PoseUpdate:
         """Pose by the six actuated joints [rad] (joint-space mode); the sole target follows by FK.
@@ -249,7 +235,7 @@ class Session:
                 self.ghost.visible = False
             else:
                 r = self.requested
-                self.ghost.position = (r.x, r.y, -r.height)
+                self.ghost.position = r.xyz
                 self.ghost.visible = True
             upd = PoseUpdate(q=qt, reached=reached, requested=self.requested, reachable=reachable,
                              message=message, source=source, clamped=clamped)
@@ -271,7 +257,7 @@ class Session:
         """What a drag of the foot gizmo runs: IK to the gizmo's pose; at release out of reach it snaps back."""
         rpy = rpy_from_rotation(vtf.SO3(np.asarray(wxyz, float)).as_matrix())
         p = np.asarray(position, float)
-        t = Target(float(p[0]), float(p[1]), float(-p[2]), float(rpy[0]), float(rpy[1]), float(rpy[2]))
+        t = Target.from_pose(p, rpy)
         upd = self.set_target(t, source="gizmo")
         if phase == "end" and not upd.reachable:
             with self.lock:

@@ -60,32 +60,6 @@ def test_joint_mode_clamps_to_the_range_and_says_so(tab):
     assert u.reachable and not u.clamped
 
 
-def test_every_accepted_design_has_a_standing_pose():
-    """default_target closes for every design the validation accepts at the ends and inside each key's range.
-
-    Before: 6 of them had none (a leg-length range folding less than ~0.72 rad, leg-pitch or ankle-pitch
-    ranges without the flat-foot angle), and a Design-tab change to one raised in Session.set_design.
-    """
-    from app.scene.target import default_target
-    from decart_kin.design import FIELDS, default_design
-
-    d0 = default_design()
-    assert default_target(d0).height == pytest.approx(0.8 * d0.ankle_reach_m[1] + d0.l4)  # unchanged where it stood
-    checked = 0
-    for f in FIELDS:
-        for frac in (0.0, 0.01, 0.25, 0.5, 0.75, 0.99, 1.0):
-            try:
-                d = d0.with_values({f.key: f.lower + frac * (f.upper - f.lower)})
-            except InvalidDesign:
-                continue
-            q = default_target(d).solve(d)  # raises UnreachableTarget if there is none
-            assert all(d.joints[n].lower - 1e-9 <= v <= d.joints[n].upper + 1e-9
-                       for n, v in zip(("hip_yaw", "hip_roll", "leg_pitch", "leg_length", "ankle_roll",
-                                        "ankle_pitch"), q, strict=True))
-            checked += 1
-    assert checked >= 340
-
-
 def test_a_design_tab_change_to_a_little_folding_leg_is_shown(tab):
     """leg_length.lower = -0.3 rad: the tab shows the design standing (it raised before)."""
     panel, s = tab.panels.design, tab.session

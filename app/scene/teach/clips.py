@@ -17,8 +17,8 @@ import numpy as np
 from decart_kin.design import Design
 from decart_kin.kinematics import forward_kinematics
 from decart_kin.poses import named_poses
+from decart_kin.sole import standing_pose
 
-from ..target import standing_pose
 from .steps import Clip
 
 SWING_S = 1.5  #: the twin swing's duration [s] (slow enough to follow; FAST's is ~0.2 s)

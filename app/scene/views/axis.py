@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 import viser
 
+from decart_kin import sole
 from decart_kin.conventions import ACTUATED_JOINTS
 from decart_kin.design import Design
 
@@ -36,20 +37,14 @@ def ankle_path_segments(design: Design) -> np.ndarray:
     return np.array(dashes + ticks, np.float32)
 
 
-SWING_ARC_RAD = 0.7  #: the swing arc spans the leg pitch of the pose this much either way [rad]
+def _segments(pts: np.ndarray) -> np.ndarray:
+    """(n-1, 2, 3) float32 segments joining consecutive points of ``pts`` (n, 3), as viser draws a polyline."""
+    return np.stack([pts[:-1], pts[1:]], 1).astype(np.float32)
 
 
 def swing_arc(design: Design, q, n: int = 40) -> np.ndarray:
-    """(n-1, 2, 3) the ankle's arc [m] about the hip-pitch axis at the leg length of ``q``, hip_roll_link frame.
-
-    It spans ``SWING_ARC_RAD`` either side of the pose's leg pitch, cut to the leg-pitch range.
-    """
-    r = design.joints["leg_pitch"]
-    la = design.leg_length(float(q[_LENGTH]))
-    p = float(q[_PITCH])
-    th = np.linspace(max(r.lower, p - SWING_ARC_RAD), min(r.upper, p + SWING_ARC_RAD), n)
-    pts = -la * np.stack([np.sin(th), np.zeros_like(th), np.cos(th)], -1)  # Ry(th) (0, 0, -la)
-    return np.stack([pts[:-1], pts[1:]], 1).astype(np.float32)
+    """(n-1, 2, 3) segments of :func:`decart_kin.sole.swing_arc` (the ankle's arc, hip_roll_link frame)."""
+    return _segments(sole.swing_arc(design, q, n))
 
 
 class AxisView:
@@ -101,10 +96,5 @@ class AxisView:
 
 
 def serial_knee_path(upper_m: np.ndarray, lower_m: np.ndarray, lo: float, hi: float, n: int = 40) -> np.ndarray:
-    """(n-1, 2, 3) DecARt-S's ankle path [m] while only its knee turns, in its thigh frame: an arc about the knee."""
-    k = np.linspace(lo, hi, n)
-    c, s = np.cos(k), np.sin(k)
-    x = upper_m[0] + c * lower_m[0] + s * lower_m[2]  # upper + Ry(k) lower
-    z = upper_m[2] - s * lower_m[0] + c * lower_m[2]
-    pts = np.stack([x, np.zeros_like(x), z], -1)
-    return np.stack([pts[:-1], pts[1:]], 1).astype(np.float32)
+    """(n-1, 2, 3) segments of :func:`decart_kin.sole.serial_knee_arc` (DecARt-S's ankle path, thigh frame)."""
+    return _segments(sole.serial_knee_arc(upper_m, lower_m, lo, hi, n))

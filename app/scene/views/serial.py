@@ -108,7 +108,7 @@ class SerialView:
             return
         r = u.reached
         try:
-            q = serial_ik_one(self.s.design, [r.x, r.y, -r.height], [r.roll, r.pitch, r.yaw])
+            q = serial_ik_one(self.s.design, r.xyz, [r.roll, r.pitch, r.yaw])
         except UnreachableTarget as exc:
             self.message = f"DecARt-S stays where it was: {exc}"
             return
