@@ -17,18 +17,17 @@ def as_batch(name: str, value: ArrayLike, last: int) -> np.ndarray:
     """``value`` as a float array (..., last); raises naming the bad shape or the first non-finite value.
 
     Raises:
-        InvalidInput: the last axis is not ``last`` long.
-        UnreachableTarget: a value is not finite (a target no leg can reach).
+        InvalidInput: the last axis is not ``last`` long, or a value is not finite (NaN or infinite input is
+            a bad argument, never a target out of reach: one rule for every function of the library).
     """
     arr = np.asarray(value, dtype=float)
     if arr.ndim == 0 or arr.shape[-1] != last:
         raise InvalidInput(f"{name}: expected an array of shape (..., {last}), got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
-        raise UnreachableTarget(
+        raise InvalidInput(
             f"{name}: non-finite value {arr[tuple(bad)]!r} at index {tuple(int(i) for i in bad)}; "
-            "targets must be finite numbers [m, rad]",
-            index=tuple(int(i) for i in bad[:-1]),
+            "targets must be finite numbers [m, rad]"
         )
     return arr
 

@@ -273,12 +273,29 @@ def test_batch_error_names_first_bad_index_and_count(design):
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
 def test_non_finite_targets_are_rejected(design, bad):
-    with pytest.raises(UnreachableTarget, match="non-finite"):
+    with pytest.raises(InvalidInput, match="non-finite"):
         inverse_kinematics(design, [0.0, bad, -0.6])
-    with pytest.raises(UnreachableTarget, match="non-finite"):
+    with pytest.raises(InvalidInput, match="non-finite"):
         inverse_kinematics(design, [0.0, 0.0, -0.6], [0.0, bad, 0.0])
-    with pytest.raises(UnreachableTarget, match="non-finite"):
+    with pytest.raises(InvalidInput, match="non-finite"):
         ik_single(design, 0.0, 0.0, -0.6, bad)
+
+
+def test_non_finite_input_is_invalid_input_everywhere(design):
+    """NaN and infinities are InvalidInput (a bad argument), never UnreachableTarget; a bad MJCF variant too."""
+    from app.api.errors import BadInput
+    from decart_kin.mjcf import mjcf_bytes
+    from decart_kin.serial import serial_fk
+
+    for call in (lambda: forward_kinematics(design, np.array([0.0, 0.0, math.nan, 0.0, 0.0, 0.0])),
+                 lambda: serial_fk(design, [0.0, math.inf, 0.0, 0.0, 0.0, 0.0]),
+                 lambda: inverse_kinematics(design, [math.nan, 0.0, -0.6], on_unreachable="mask")):
+        with pytest.raises(InvalidInput, match="non-finite") as e:
+            call()
+        assert not isinstance(e.value, UnreachableTarget)
+    with pytest.raises(InvalidInput, match="variant: 'bogus'; expected 'decart' or 'serial'"):
+        mjcf_bytes(design, "bogus")
+    assert issubclass(BadInput, DecartError)  # the API's own refusals are the library's kind of error
 
 
 def test_single_pose_errors_match_batch(design):

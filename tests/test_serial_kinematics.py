@@ -189,8 +189,8 @@ def test_batch_error_names_the_first_bad_target_and_the_count():
 
 @pytest.mark.parametrize("bad, err, match", [
     ([0.0, 0.0], InvalidInput, r"shape \(\.\.\., 3\)"),
-    ([np.nan, 0.0, -0.6], UnreachableTarget, "non-finite"),
-    ([np.inf, 0.0, -0.6], UnreachableTarget, "non-finite"),
+    ([np.nan, 0.0, -0.6], InvalidInput, "non-finite"),
+    ([np.inf, 0.0, -0.6], InvalidInput, "non-finite"),
 ])
 def test_bad_input(bad, err, match):
     with pytest.raises(err, match=match):

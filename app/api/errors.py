@@ -19,7 +19,7 @@ from pydantic import BaseModel, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from decart_kin.design import Design
-from decart_kin.errors import DecartError, InvalidDesign
+from decart_kin.errors import DecartError, InvalidDesign, InvalidInput
 
 log = logging.getLogger("decart.api")
 
@@ -76,8 +76,11 @@ class SafeJSONResponse(JSONResponse):
         return json.dumps(content, ensure_ascii=True, allow_nan=False, separators=(",", ":")).encode("ascii")
 
 
-class BadInput(Exception):
-    """A request value the routes refuse before calling the library."""
+class BadInput(InvalidInput):
+    """A request value the routes refuse before calling the library (an :class:`~decart_kin.errors.InvalidInput`).
+
+    Its handler (more specific than the library's) answers with its own status and ``"error": "BadInput"``.
+    """
 
     def __init__(self, field: str, message: str, status_code: int = 422, problems: list[str] | None = None,
                  limit: float | None = None):

@@ -21,7 +21,7 @@ import mujoco
 
 from ..conventions import ACTUATED_JOINTS, JOINT_MOTOR, MOTORS
 from ..design import Design, design_comment_text, design_from_comment
-from ..errors import InvalidDesign
+from ..errors import InvalidDesign, InvalidInput
 from ..urdf import build_robot
 from ._linkage import add_knee, add_rods
 from ._tree import add_tree
@@ -111,7 +111,7 @@ def build_spec(design: Design, variant: Variant = "decart") -> mujoco.MjSpec:
         spec.modelname = robot.name
         add_tree(spec, robot)
     else:
-        raise ValueError(f"variant: {variant!r}; expected 'decart' or 'serial'")
+        raise InvalidInput(f"variant: {variant!r}; expected 'decart' or 'serial'")
     _actuators(spec, design, motor_joints(variant))
     return spec
 
