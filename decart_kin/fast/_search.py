@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..errors import InvalidInput, InvalidModelFile
+from ..errors import InvalidInput
 from ._geometry import SwingGeometry, geometry_for
 from ._leg import LegSpec, leg_for_design, leg_from_urdf
 from ._params import FastParams
@@ -275,11 +275,8 @@ def default_runner(leg: LegSpec):
 
         return CompliantTrialRunner
     if leg.loops or not all(leg.actuated_v):
-        try:
-            from .constrained import LoopTrialRunner
-        except ImportError:
-            raise InvalidModelFile(f"{leg.name}: legs with closed loops or passive joints are not supported "
-                                   f"by this build yet") from None
+        from .constrained import LoopTrialRunner
+
         return LoopTrialRunner
     return TrialRunner
 

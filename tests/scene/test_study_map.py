@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
 
 import numpy as np
 import pytest
@@ -53,14 +53,14 @@ def test_a_results_file_fills_the_map_and_a_click_loads_that_point(tab, wait_for
     assert "Loaded results.parquet: 9 points" in p.status.content
     before = tab.session.design_changes
     col, row = p.picture.centre_of(7)  # velocity 30 rad/s, effort 150 N·m
-    p.map._clicked(_click_at(p.map.where, p.picture.size_px, col + 4, row - 3))
+    p.map.click(*astuple(_click_at(p.map.where, p.picture.size_px, col + 4, row - 3)))
     assert tab.session.design_changes == before + 1
     m = tab.session.design.motors
     assert (m["leg_length_motor"].velocity, m["leg_pitch_motor"].effort) == (30.0, 150.0)
     assert p.selected == 7 and int(p.pick.value) == 7 and "Loaded point #7" in p.status.content
     wait_for(lambda: p.picture.selected == 7, what="the mark on the map")
     # A click beside the map's points loads nothing.
-    p.map._clicked(_click_at(p.map.where, p.picture.size_px, 2, 2))
+    p.map.click(*astuple(_click_at(p.map.where, p.picture.size_px, 2, 2)))
     assert tab.session.design_changes == before + 1
 
 
@@ -81,5 +81,5 @@ def test_a_point_of_the_fast_lines_is_clickable_too(tab, wait_for):
     assert p.load_results("line.parquet", parquet_bytes(grid_rows(vel=(20.0,)), columns=KEYS[1:]))
     wait_for(lambda: p.picture is not None and p.picture.kind == "lines", what="the FAST lines")
     serial = [(c, r) for i, c, r in p.picture.targets if i == 2][1]  # point 2's DecARt-S marker
-    p.map._clicked(_click_at(p.map.where, p.picture.size_px, *serial))
+    p.map.click(*astuple(_click_at(p.map.where, p.picture.size_px, *serial)))
     assert tab.session.design.motors["leg_pitch_motor"].effort == 240.0 and p.selected == 2

@@ -33,7 +33,6 @@ class StudyMap:
         self.picture: Picture | None = None
         self.where: MapPlacement | None = None
         self.enabled = True
-        self.clicks = 0  #: clicks on the map (on a point or not)
         self._node: Any = None
 
     def show(self, picture: Picture, frame_camera: bool = False) -> None:
@@ -74,11 +73,14 @@ class StudyMap:
             cam.look_at = view.look_at
 
     def _clicked(self, event: Any) -> None:
-        self.clicks += 1
+        self.click(event.ray_origin, event.ray_direction)
+
+    def click(self, ray_origin: Any, ray_direction: Any) -> None:
+        """What a click on the map does: the point nearest where the click's ray (world frame) meets it is picked."""
         picture, where = self.picture, self.where
         if picture is None or where is None:
             return
-        px = ray_to_pixel(event.ray_origin, event.ray_direction, where, picture.size_px)
+        px = ray_to_pixel(ray_origin, ray_direction, where, picture.size_px)
         index = None if px is None else picture.nearest(*px)
         if index is not None:
             self.on_pick(index)
