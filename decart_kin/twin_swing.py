@@ -10,9 +10,9 @@ import numpy as np
 from .conventions import ACTUATED_JOINTS
 from .design import Design
 from .errors import InvalidInput
-from .fast.swing import CubicSwing
+from .fast import CubicSwing
 from .kinematics import inverse_kinematics
-from .serial_kinematics import serial_geometry, serial_ik
+from .serial import serial_geometry, serial_ik
 
 
 @dataclass(frozen=True)

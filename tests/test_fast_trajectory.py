@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 
 from decart_kin.fast import FastParams, fast_for_design
-from decart_kin.fast.search import MAX_TRAJECTORY_SAMPLES
+from decart_kin.fast._search import MAX_TRAJECTORY_SAMPLES
 
 
 def _model(design, serial: bool):
     import pinocchio as pin
 
     if serial:
-        from decart_kin.serial import serial_urdf_bytes
+        from decart_kin.models import serial_urdf_bytes
 
         return pin.buildModelFromXML(serial_urdf_bytes(design).decode())
     from decart_kin.models import pinocchio_model

@@ -7,10 +7,11 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from decart_kin.conventions import SERIAL_ACTUATED_JOINTS
 from decart_kin.design import default_design
 from decart_kin.errors import InvalidInput, UnreachableTarget
-from decart_kin.serial import SERIAL_ACTUATED_JOINTS, serial_urdf_bytes
-from decart_kin.serial_kinematics import (
+from decart_kin.models import serial_urdf_bytes
+from decart_kin.serial import (
     serial_fk,
     serial_geometry,
     serial_ik,
@@ -81,7 +82,7 @@ def test_fk_matches_pinocchio(q):
 @given(joint_vectors)
 def test_ik_reaches_pinocchio_targets_to_1e_9(spin, q):
     p, R, _ = spin(q)
-    from decart_kin.kinematics import rpy_from_rotation
+    from decart_kin.rotations import rpy_from_rotation
 
     rpy = rpy_from_rotation(R)
     q_ik = serial_ik(DESIGN, p, rpy)
@@ -97,7 +98,7 @@ MIN_REACHABLE_TASK_SAMPLES = 60
 
 
 def test_ik_of_drawn_sole_targets_is_exact_or_says_why(spin):
-    from decart_kin.kinematics import rotation_rpy
+    from decart_kin.rotations import rotation_rpy
 
     rng = np.random.default_rng(5)
     n = 200
@@ -188,8 +189,8 @@ def test_batch_error_names_the_first_bad_target_and_the_count():
 
 @pytest.mark.parametrize("bad, err, match", [
     ([0.0, 0.0], InvalidInput, r"shape \(\.\.\., 3\)"),
-    ([np.nan, 0.0, -0.6], UnreachableTarget, "non-finite"),
-    ([np.inf, 0.0, -0.6], UnreachableTarget, "non-finite"),
+    ([np.nan, 0.0, -0.6], InvalidInput, "non-finite"),
+    ([np.inf, 0.0, -0.6], InvalidInput, "non-finite"),
 ])
 def test_bad_input(bad, err, match):
     with pytest.raises(err, match=match):

@@ -11,12 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .controller import BIG, scaled_limits
-from .geometry import SwingGeometry
-from .leg import LegSpec
-from .params import FastParams
-from .simulate import TrialResult, check_cancel
-from .swing import CubicSwing
+from ._controller import BIG, scaled_limits
+from ._geometry import SwingGeometry
+from ._leg import LegSpec
+from ._params import FastParams
+from ._simulate import Cancel, TrialResult, check_cancel
+from ._swing import CubicSwing
 
 
 class ReferenceRunner:
@@ -26,7 +26,7 @@ class ReferenceRunner:
         """Set up from the arguments (see the class docstring)."""
         self.leg, self.geometry, self.params = leg, geometry, params
 
-    def run(self, duration_s: float, cancel=None) -> TrialResult:
+    def run(self, duration_s: float, cancel: Cancel = None) -> TrialResult:
         """Run one trial (same interface as TrialRunner.run)."""
         import pinocchio as pin
         from proxsuite import proxqp
