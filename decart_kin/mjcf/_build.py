@@ -22,7 +22,6 @@ import mujoco
 from ..conventions import ACTUATED_JOINTS, JOINT_MOTOR, MOTORS
 from ..design import Design, design_comment_text, design_from_comment
 from ..errors import InvalidDesign, InvalidInput
-from ..urdf import build_robot
 from ._linkage import add_knee, add_rods
 from ._tree import add_tree
 
@@ -97,7 +96,9 @@ def build_spec(design: Design, variant: Variant = "decart") -> mujoco.MjSpec:
     _options(spec)
     spec.comment = design_comment_text(design)
     if variant == "decart":
-        robot = build_robot(design)
+        from ..models import design_urdf
+
+        robot = design_urdf(design).robot  # the numbers of the URDF file (decart_kin.xml_numbers); only read
         spec.modelname = robot.name
         tree = add_tree(spec, robot)
         add_knee(spec, tree, design, LOOP_SOLREF, LOOP_SOLIMP)
