@@ -188,13 +188,22 @@ class Design:
 # loading and validation
 
 
+def _digits(value: int) -> int:
+    """How many decimal digits an integer has, without converting it to text (which is capped at 4300 digits)."""
+    return max(1, math.floor(math.log10(abs(value))) + 1) if value else 1
+
+
 def _number(problems: list[str], key: str, value: Any) -> float | None:
     spec = FIELD_MAP[key]
     rng = f"valid range [{spec.lower:g}, {spec.upper:g}] {spec.unit}"
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         problems.append(f"{key}: {value!r} is not a number; {rng}")
         return None
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # an integer like 10**400 (TOML and JSON integers are unbounded)
+        problems.append(f"{key}: an integer of {_digits(value)} digits is out of range; {rng}")
+        return None
     if not math.isfinite(v) or not (spec.lower <= v <= spec.upper):
         problems.append(f"{key}: {v!r} is out of range; {rng}")
         return None

@@ -34,6 +34,8 @@ def parse_toml(text: str, source: str = "design") -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise InvalidDesign([f"<file>: not valid TOML: {exc}"], source) from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits (Python's int-from-text limit)
+        raise InvalidDesign([f"<file>: not a usable TOML value: {str(exc)[:120]}"], source) from None
     except RecursionError:  # second line of defence: the pre-scan should have refused it
         raise InvalidDesign([f"<file>: nested too deeply to parse (arrays or inline tables; at most "
                              f"{MAX_TOML_NESTING} levels)"], source) from None

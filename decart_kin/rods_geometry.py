@@ -101,7 +101,12 @@ def parse(table: Any, problems: list[str]) -> RodGeometry | None:
             problems.append(f"{SECTION}.{key}: {v!r} is not a number; {rng}")
             ok = False
             continue
-        v = float(v)
+        try:
+            v = float(v)
+        except OverflowError:  # an integer like 10**400
+            problems.append(f"{SECTION}.{key}: an integer too large for a number is out of range; {rng}")
+            ok = False
+            continue
         if not math.isfinite(v) or not (lo <= v <= hi):
             problems.append(f"{SECTION}.{key}: {v!r} is out of range; {rng}")
             ok = False

@@ -100,6 +100,8 @@ def _echo(value: Any) -> str | float | bool | None:
     """A scalar input safe to send back: short, finite, no containers."""
     if isinstance(value, bool):
         return value
+    if isinstance(value, int) and not -(2**1023) <= value <= 2**1023:
+        return None  # float() of a JSON integer like 10**400 overflows: it is not echoed
     if isinstance(value, (int, float)):
         v = float(value)
         return v if v == v and abs(v) != float("inf") else None

@@ -127,12 +127,12 @@ class FastParams:
 
         def rng(name: str, lo: float, hi: float, lo_open: bool = False) -> None:
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or math.isnan(v):
-                problems.append(f"{name}={v!r}: not a number")
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or (isinstance(v, float) and math.isnan(v)):
+                problems.append(f"{name}={_short(v)}: not a number")
                 return
             ok = (lo < v if lo_open else lo <= v) and v <= hi
             if not ok:
-                problems.append(f"{name}={v!r}: valid range {'(' if lo_open else '['}{lo:g}, {hi:g}]")
+                problems.append(f"{name}={_short(v)}: valid range {'(' if lo_open else '['}{lo:g}, {hi:g}]")
 
         rng("length_factor", 0.0, 1.0, lo_open=True)
         rng("loop_kp", 0.0, 1e8)
@@ -157,7 +157,7 @@ class FastParams:
         rng("profile_dt_s", 1e-5, 1.0)
         sub = self.sim_substeps
         if not isinstance(sub, int) or isinstance(sub, bool) or not 1 <= sub <= 100:
-            problems.append(f"sim_substeps={self.sim_substeps!r}: an integer in [1, 100]")
+            problems.append(f"sim_substeps={_short(sub)}: an integer in [1, 100]")
         for name, choices in CHOICES.items():
             if getattr(self, name) not in choices:
                 problems.append(f"{name}={getattr(self, name)!r}: choices {', '.join(choices)}")
@@ -212,6 +212,13 @@ class FastParams:
         return out
 
 
+def _short(v: Any) -> str:
+    """A value as shown in an error: its repr, an integer of hundreds of digits cut short."""
+    if isinstance(v, int) and not isinstance(v, bool) and abs(v) >= 10**30:
+        return f"an integer of more than 30 digits ({'-' if v < 0 else ''}~1e{v.bit_length() * 0.30103:.0f})"
+    return repr(v)[:60]
+
+
 def _coerce(key: str, raw: Any, default: Any) -> Any:
     """``raw`` as the type of ``default`` (bool, int, float or a choice string); InvalidInput otherwise."""
     shown = repr(raw)[:60]
@@ -232,7 +239,10 @@ def _coerce(key: str, raw: Any, default: Any) -> Any:
         raise InvalidInput(f"{key}={shown}: expected an integer")
     if isinstance(default, float):
         if isinstance(raw, (int, float)) and not isinstance(raw, bool):
-            return float(raw)
+            try:
+                return float(raw)
+            except OverflowError:  # a JSON integer like 10**400
+                raise InvalidInput(f"{key}: an integer too large for a number; expected a finite number") from None
         if isinstance(raw, str):
             try:
                 return float(raw.strip())
