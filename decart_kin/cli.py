@@ -16,7 +16,7 @@ import sys
 from collections.abc import Callable, Mapping
 from importlib.metadata import entry_points
 
-from .errors import DecartError
+from .errors import DecartError, InvalidDesign
 
 #: Subcommand modules of the library, in ``decart --help`` order.
 COMMANDS = ("urdf", "ik", "rods", "convert_serial", "export", "fast", "study", "optimize")
@@ -70,6 +70,23 @@ def _command_of(argv: list[str], extra: Mapping[str, Register]) -> str | None:
     return None
 
 
+#: Longest error line the CLI prints [characters] (a file with hundreds of problems stays readable).
+MAX_ERROR_CHARS = 2000
+
+
+def one_line(exc: DecartError) -> str:
+    """An error as one line: every problem joined by '; ', cut at :data:`MAX_ERROR_CHARS`."""
+    if isinstance(exc, InvalidDesign):
+        text = exc.one_line()
+    else:
+        lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
+        items = [ln[2:] if ln.startswith("- ") else ln for ln in lines]
+        text = (items[0] + " " + "; ".join(items[1:])) if len(items) > 1 and items[0].endswith(":") else \
+            "; ".join(items)
+    text = " ".join(text.replace("\r", "\n").split("\n"))  # a problem quoting a line end stays on the line
+    return text if len(text) <= MAX_ERROR_CHARS else text[:MAX_ERROR_CHARS] + f"… ({len(text)} characters)"
+
+
 def main(argv: list[str] | None = None, extra: Mapping[str, Register] | None = None) -> int:
     """Run ``decart`` with ``argv`` (default: the command line); returns the exit status.
 
@@ -82,7 +99,7 @@ def main(argv: list[str] | None = None, extra: Mapping[str, Register] | None = N
     try:
         return int(args.func(args) or 0)
     except DecartError as exc:
-        print(f"decart {args.command}: error: {exc}", file=sys.stderr)
+        print(f"decart {args.command}: error: {one_line(exc)}", file=sys.stderr)
         return 2
     except BrokenPipeError:  # pragma: no cover - e.g. `decart ... | head`
         return 0

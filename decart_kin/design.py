@@ -202,7 +202,7 @@ def _number(problems: list[str], key: str, value: Any) -> float | None:
     try:
         v = float(value)
     except OverflowError:  # an integer like 10**400 (TOML and JSON integers are unbounded)
-        problems.append(f"{key}: an integer of {_digits(value)} digits is out of range; {rng}")
+        problems.append(f"{key}: an integer of {_digits(int(value))} digits is out of range; {rng}")
         return None
     if not math.isfinite(v) or not (spec.lower <= v <= spec.upper):
         problems.append(f"{key}: {v!r} is out of range; {rng}")

@@ -20,6 +20,14 @@ class InvalidDesign(DecartError, ValueError):
         lines = "\n".join(f"  - {p}" for p in self.problems)
         super().__init__(f"{source}: {len(self.problems)} invalid field(s):\n{lines}")
 
+    def __reduce__(self):
+        """Pickle with the problems (a worker's error): the default would rebuild it from the message text."""
+        return (type(self), (self.problems, self.source))
+
+    def one_line(self) -> str:
+        """The source and every problem on one line (the CLI's error line)."""
+        return f"{self.source}: " + "; ".join(self.problems)
+
 
 class UnreachableTarget(DecartError, ValueError):
     """An IK target lies outside the leg's workspace or needs a joint outside its range.

@@ -8,15 +8,19 @@ import math
 import sys
 from typing import Any
 
-from ..design import Design, default_design, load
+from ..design import Design, default_design
 
 
 def add_design_arg(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--design", metavar="FILE", help="design file (TOML); default: the shipped urdf/decart.toml")
+    p.add_argument("--design", metavar="FILE", help="design file (TOML, or a URDF/MJCF exported by decart); "
+                   "default: the shipped urdf/decart.toml")
 
 
 def design_of(args: argparse.Namespace) -> Design:
-    return load(args.design) if getattr(args, "design", None) else default_design()
+    """The design of ``--design FILE`` (checked as the API checks an upload), else the shipped one."""
+    from ..design_file import read_design_file
+
+    return read_design_file(args.design) if getattr(args, "design", None) else default_design()
 
 
 def finite_float(text: str) -> float:

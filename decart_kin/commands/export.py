@@ -28,11 +28,10 @@ import re
 import sys
 from pathlib import Path
 
-from ..design import FIELD_MAP, FIELDS, Design, default_design, dumps, load
+from ..design import FIELD_MAP, FIELDS, Design, default_design, dumps
 from ..errors import InvalidDesign, InvalidInput
 from ..models import design_urdf_bytes
 from ..serial import SERIAL_SUFFIX, serial_urdf_bytes
-from ..urdf_build import design_from_urdf
 from ._common import print_json
 
 #: Output formats of ``decart export``.
@@ -76,25 +75,22 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def load_design_file(path: str, serial: bool = False) -> Design:
-    """A design from a TOML design file or from a URDF exported by decart (its ``decart-design`` comment)."""
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise InvalidDesign([f"<file>: cannot read {path!r}: {exc.strerror or exc}"], path) from None
-    if data.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"<"):
-        try:
-            design = design_from_urdf(data)
-        except InvalidDesign as exc:
-            raise InvalidDesign(exc.problems, path) from None
-        if not serial and _SERIAL_NAME_RE.search(data):
-            print(
-                f"note: {path} is a DecARt-S URDF; its recorded design is the parametric DecARt leg "
-                "(add --serial to export the serial twin again)",
-                file=sys.stderr,
-            )
-        return design
-    return load(p)
+    """A design from a TOML design file or from a URDF/MJCF exported by decart, checked as the API checks an upload.
+
+    A URDF or MJCF must be exactly the model of the design its ``decart-design`` comment records
+    (:mod:`decart_kin.design_file`): an edited, hostile or oversized file is refused.
+    """
+    from ..design_file import design_from_file_bytes, read_bounded
+
+    data = read_bounded(path)
+    design = design_from_file_bytes(data, path)
+    if not serial and _SERIAL_NAME_RE.search(data):
+        print(
+            f"note: {path} is a DecARt-S URDF; its recorded design is the parametric DecARt leg "
+            "(add --serial to export the serial twin again)",
+            file=sys.stderr,
+        )
+    return design
 
 
 def parse_changes(items: list[str]) -> dict[str, float]:
