@@ -15,6 +15,7 @@ from collections.abc import Callable, Iterable
 from typing import Any, Literal, Protocol
 
 from ..errors import InvalidInput
+from .scheduler_probe import probe_scheduler, timeouts
 
 BackendKind = Literal["pool", "local_cluster", "scheduler"]
 #: Most workers of a local pool or an embedded LocalCluster.
@@ -86,18 +87,26 @@ class LocalPool:
 class DaskBackend:
     """A ``dask.distributed`` client: of an embedded ``LocalCluster`` (``workers``) or of ``address``."""
 
-    def __init__(self, address: str | None = None, workers: int | None = None):
-        """Connect to ``address`` or start a LocalCluster of ``workers`` single-threaded processes."""
+    def __init__(self, address: str | None = None, workers: int | None = None,
+                 connect_timeout_s: float | None = None, handshake_timeout_s: float | None = None):
+        """Connect to ``address`` or start a LocalCluster of ``workers`` single-threaded processes.
+
+        An address is probed first (:func:`~decart_kin.study.scheduler_probe.probe_scheduler`: tcp:// only,
+        connect and handshake bounded by the two timeouts [s], by default the probe module's).
+        """
         from distributed import Client, LocalCluster
 
         self._cluster = None
         if address is not None:
             self.kind: BackendKind = "scheduler"
+            connect_s, handshake_s = timeouts(connect_timeout_s, handshake_timeout_s)
+            url = probe_scheduler(address, connect_s, handshake_s).url
             try:
-                self.client = Client(address, timeout="5s")
-            except (OSError, TimeoutError, ValueError) as exc:
-                raise InvalidInput(f"--scheduler {address!r}: cannot connect to a Dask scheduler there ({exc}); "
-                                   "give tcp://HOST:PORT of a running `dask scheduler`") from None
+                self.client = Client(url, timeout=f"{connect_s + handshake_s}s")
+            except (OSError, TimeoutError, ValueError, TypeError, MemoryError) as exc:
+                raise InvalidInput(f"--scheduler {address[:100]!r}: cannot connect to a Dask scheduler there "
+                                   f"({type(exc).__name__}: {str(exc)[:200]}); give tcp://HOST:PORT of a running "
+                                   "`dask scheduler`") from None
             self.workers = max(1, len(self.client.scheduler_info().get("workers", {})))
         else:
             n = 1 if workers is None else workers
