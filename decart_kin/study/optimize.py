@@ -29,7 +29,7 @@ from ..errors import InvalidInput
 from .evaluate import PointTask, evaluate_batch
 from .execute import Backend, LocalPool
 from .run import point_id
-from .space import parse_sample
+from .space import MAX_SEED, parse_sample
 from .store import ResultStore, schema
 
 Objective = Literal["pareto", "fast"]
@@ -132,6 +132,25 @@ def _constraint_values(trial: Any) -> list[float]:
     return [float(v) for v in trial.constraints.values()]
 
 
+_SQLITE_MAGIC = b"SQLite format 3\x00"
+
+
+def check_storage(path: Path) -> Path:
+    """The absolute path of ``DIR/optuna.db`` when it is absent, empty or an SQLite database; InvalidInput otherwise."""
+    if path.is_symlink() or (path.exists() and not path.is_file()):
+        raise InvalidInput(f"{path}: not a regular file; remove it or use another -o directory")
+    if path.exists():
+        try:
+            with open(path, "rb") as fh:
+                head = fh.read(len(_SQLITE_MAGIC))
+        except OSError as exc:
+            raise InvalidInput(f"{path}: cannot read ({exc.strerror or exc}); use another -o directory") from None
+        if head and head != _SQLITE_MAGIC:
+            raise InvalidInput(f"{path}: not an SQLite database (an Optuna study written by `decart optimize`); "
+                               "the file was not changed: remove it or use another -o directory")
+    return path.resolve()
+
+
 def run_optimize(space: SearchSpace, trials: int, out_dir: str | Path, objective: Objective = "pareto",
                  max_mass_kg: float | None = None, max_torque_nm: float | None = None, base: Design | None = None,
                  params: Any = None, backend: Backend | None = None, seed: int = 0,
@@ -148,6 +167,8 @@ def run_optimize(space: SearchSpace, trials: int, out_dir: str | Path, objective
         raise InvalidInput(f"--objective {objective!r}: choices pareto, fast")
     if objective == "pareto" and (max_mass_kg is not None or max_torque_nm is not None):
         raise InvalidInput("--max-mass / --max-torque are budgets of --objective fast")
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED - MAX_TRIALS:
+        raise InvalidInput(f"--seed {seed!r}: out of range; valid range [0, {MAX_SEED - MAX_TRIALS}]")
     for flag, v in (("--max-mass", max_mass_kg), ("--max-torque", max_torque_nm)):
         if v is not None and not (math.isfinite(v) and 0 < v <= 1e5):
             raise InvalidInput(f"{flag} {v!r}: out of range; valid range (0, 1e5]")
@@ -159,22 +180,29 @@ def run_optimize(space: SearchSpace, trials: int, out_dir: str | Path, objective
             "max_torque_nm": max_torque_nm, "base_digest": base.digest(), "params": params.to_dict()}
     store = ResultStore(out, schema(metadata={"decart_optimize": json.dumps(spec)}))
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    storage = f"sqlite:///{(out / STORAGE).resolve()}"
+    rows = store.read_rows()  # checked before anything is written (stored_rows.py)
+    storage = f"sqlite:///{check_storage(out / STORAGE)}"
     budgets = objective == "fast" and (max_mass_kg is not None or max_torque_nm is not None)
 
     directions: list[Literal["minimize", "maximize"]] = ["minimize"] * (2 if objective == "pareto" else 1)
-    study = optuna.create_study(storage=storage, study_name=STUDY_NAME, directions=directions, load_if_exists=True)
-    # A resumed run must not replay the first run's random start-up points: offset the seed by the trials so far.
-    sampler = optuna.samplers.TPESampler(seed=seed + len(study.trials))
-    study = optuna.load_study(storage=storage, study_name=STUDY_NAME, sampler=sampler)
-    stored_spec = study.user_attrs.get("spec")
+    try:
+        study = optuna.create_study(storage=storage, study_name=STUDY_NAME, directions=directions,
+                                    load_if_exists=True)
+        # A resumed run must not replay the first run's random start-up points: offset the seed by the trials so far.
+        sampler = optuna.samplers.TPESampler(seed=seed + len(study.trials))
+        study = optuna.load_study(storage=storage, study_name=STUDY_NAME, sampler=sampler)
+        stored_spec = study.user_attrs.get("spec")
+    except Exception as exc:  # noqa: BLE001 - SQLAlchemy and Optuna raise many kinds on a damaged database
+        raise InvalidInput(f"{out / STORAGE}: not a usable Optuna study ({type(exc).__name__}: {str(exc)[:160]}); "
+                           "the file was not changed: remove it or use another -o directory") from None
+    if study.directions != [optuna.study.StudyDirection.MINIMIZE] * len(directions):
+        raise InvalidInput(f"{out / STORAGE}: its study {STUDY_NAME!r} has other objectives; use another -o directory")
     if stored_spec is None:
         study.set_user_attr("spec", spec)
     elif stored_spec != json.loads(json.dumps(spec)):
         raise InvalidInput(f"-o {str(out)!r} holds an optimisation with other arguments (space, objective, "
                            "budgets, base design or FAST parameters); use another directory")
     dists = space.distributions()
-    rows = store.read_rows()
     computed = reused = 0
 
     def tell(trial: Any, row: Mapping[str, Any]) -> None:

@@ -119,7 +119,13 @@ def run_study(space: Space, out_dir: str | Path, base: Design | None = None, par
     meta = {"decart_study": json.dumps({"columns": list(space.columns), "base_digest": base.digest(),
                                         "params": params.to_dict(), "points": len(points)})}
     store = ResultStore(out_dir, schema(metadata=meta))
-    stored = store.read_rows()
+    stored = store.read_rows(foreign_ok=overwrite)
+    for i, p in enumerate(ids):  # a reused row must be the row of its point
+        r = stored.get(p)
+        if r is not None and (r.get("index") != i or any(r.get(k) != v for k, v in points[i].items())):
+            raise InvalidInput(f"{store.results_path}: the stored row of point {i} has index {r.get('index')!r} or "
+                               "values that are not the point's; the file was not changed: remove it or use "
+                               "another -o directory")
     wanted = set(ids)
     foreign = [p for p in stored if p not in wanted]
     if foreign and not overwrite:

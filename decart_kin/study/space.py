@@ -22,6 +22,8 @@ from ..errors import InvalidInput
 MAX_POINTS = 100_000
 #: Most values along one grid axis, and most samples.
 MAX_AXIS = 1000
+#: Largest sampler seed (NumPy's seeds are 32-bit unsigned).
+MAX_SEED = 2**32 - 1
 SampleMethod = Literal["sobol", "halton"]
 Point = Mapping[str, float | str]
 
@@ -164,6 +166,8 @@ class Space:
             raise InvalidInput("--n needs at least one --sample KEY=LO:HI")
         if self.method not in ("sobol", "halton"):
             raise InvalidInput(f"--method {self.method!r}: choices sobol, halton")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not 0 <= self.seed <= MAX_SEED:
+            raise InvalidInput(f"--seed {self.seed!r}: out of range; valid range [0, {MAX_SEED}]")
         if self.size > MAX_POINTS:
             raise InvalidInput(f"the study has {self.size} points; at most {MAX_POINTS}")
         if self.size == 0:

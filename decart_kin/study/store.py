@@ -72,7 +72,19 @@ class ResultStore:
         self.dir = Path(directory)
         if self.dir.exists() and not self.dir.is_dir():
             raise InvalidInput(f"-o {str(directory)!r} exists and is not a directory")
-        (self.dir / PARTS).mkdir(parents=True, exist_ok=True)
+        for name in (RESULTS, PARTS):  # never written over, never read as something they are not
+            there = self.dir / name
+            if there.is_symlink() or (there.exists() and there.is_dir() != (name == PARTS)):
+                kind = "a symbolic link" if there.is_symlink() else ("a file" if name == PARTS else "not a file")
+                raise InvalidInput(f"-o {str(directory)!r}: {name} is {kind}; remove it or use another -o directory")
+        try:
+            (self.dir / PARTS).mkdir(parents=True, exist_ok=True)
+            probe = self.dir / PARTS / f".write-test-{uuid.uuid4().hex}"
+            probe.touch()
+            probe.unlink()
+        except OSError as exc:
+            raise InvalidInput(f"-o {str(directory)!r}: cannot write there ({exc.strerror or exc}); "
+                               "give a directory you may write") from None
         self.schema = sch
 
     @property
@@ -90,19 +102,19 @@ class ResultStore:
         files = sorted((self.dir / PARTS).glob("part-*.parquet"))
         return ([self.results_path] if self.results_path.is_file() else []) + files
 
-    def read_rows(self) -> dict[str, dict[str, Any]]:
-        """Every stored row, one per point id (later files win), as plain dicts."""
-        import pyarrow.parquet as pq
+    def read_rows(self, foreign_ok: bool = False) -> dict[str, dict[str, Any]]:
+        """Every stored row, one per point id (later files win), as plain dicts.
+
+        Each file is checked first (:func:`~decart_kin.study.stored_rows.check_stored_file`): a damaged,
+        foreign or out-of-range file is refused with InvalidInput naming it (with ``foreign_ok`` the
+        rows of another study's readable files are dropped instead).
+        """
+        from .stored_rows import check_stored_file
 
         out: dict[str, dict[str, Any]] = {}
         for f in self._files():
-            try:
-                t = pq.read_table(f)
-            except (OSError, ValueError) as exc:  # a foreign or damaged file: name it, never guess
-                raise InvalidInput(f"cannot read {f}: {exc}; remove it or use another -o directory") from None
-            for r in t.to_pylist():
-                if r.get("point_id"):
-                    out[r["point_id"]] = r
+            for r in check_stored_file(f, self.schema, foreign_ok=foreign_ok):
+                out[r["point_id"]] = r
         return out
 
     def compact(self, point_ids: Iterable[str], rows: Mapping[str, Mapping[str, Any]]) -> int:
