@@ -12,7 +12,6 @@ job's worker process.
 from __future__ import annotations
 
 import hashlib
-import tempfile
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -23,6 +22,8 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from decart_kin.errors import InvalidInput
 from decart_kin.fast import FastParams
+
+from .tempdirs import temp_dir
 
 #: Largest uploaded model text [characters] (the peer models are 19-60 kB; the body limit is 2 MB).
 MAX_UPLOAD_CHARS = 1_500_000
@@ -79,7 +80,7 @@ class FastFileJob:
         """Load the leg and bound the work now (InvalidInput -> 422), not only in the worker."""
         from decart_kin.fast.params import check_work
 
-        with tempfile.TemporaryDirectory(prefix="decart-upload-") as tmp:
+        with temp_dir("upload") as tmp:
             leg = self.leg(Path(tmp))
             check_work(self.params, nv=leg.model.nv)
 
@@ -89,7 +90,7 @@ class FastFileJob:
 
         from .jobs import FastJobResult
 
-        with tempfile.TemporaryDirectory(prefix="decart-upload-") as tmp:
+        with temp_dir("upload") as tmp:
             leg = self.leg(Path(tmp))
             res = fast_for_leg(leg, self.params, progress=progress, cancel=cancel)
         return FastJobResult(result=res, design_digest=self.digest, serial=False)

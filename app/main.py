@@ -18,7 +18,7 @@ from fastapi.staticfiles import StaticFiles
 
 import decart_kin
 
-from . import docs_offline
+from . import docs_offline, tempdirs
 from .api import router
 from .api.errors import ERROR_RESPONSES, SafeJSONResponse
 from .api.errors import install as install_errors
@@ -60,6 +60,7 @@ def create_app(
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
+        tempdirs.install()  # leftovers of dead processes go; ours go at exit
         explorer = None
         if scene:
             from .scene.server import ExplorerScene
@@ -74,6 +75,8 @@ def create_app(
             if explorer is not None:
                 explorer.stop()
             explorer_state.jobs.shutdown()
+            tempdirs.remove_own()  # e.g. the run parts of a Study tab still open at SIGTERM
+            tempdirs.sweep()  # and what the stopped job workers held
 
     app = FastAPI(
         title="DecARt Explorer",

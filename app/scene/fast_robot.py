@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import functools
 import re
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -29,6 +28,7 @@ from decart_kin.fast import FastResult
 
 from ..fast_upload import FILENAME_PATTERN, MAX_UPLOAD_CHARS, ModelUpload, fast_file_job
 from ..jobs import FastJobResult, client_key
+from ..tempdirs import temp_dir
 from .events import LEGS, SessionClosed
 from .session import Session
 
@@ -156,7 +156,7 @@ class RobotRow:
 
         try:
             text = check_file(name, content)
-            with tempfile.TemporaryDirectory(prefix="decart-upload-") as tmp:
+            with temp_dir("upload") as tmp:
                 path = Path(tmp) / name
                 path.write_text(text, encoding="utf-8")
                 guess = guess_leg(path)

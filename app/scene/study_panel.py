@@ -12,7 +12,6 @@ rods, FAST follow it), as does picking it by number; the picture marks the loade
 from __future__ import annotations
 
 import atexit
-import tempfile
 import threading
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,7 @@ from decart_kin.study.evaluate import apply_changes
 from decart_kin.study.picture import Picture, render_picture
 from decart_kin.study.results_file import MAX_BYTES, read_results, row_changes
 
+from ..tempdirs import temp_dir
 from .events import SessionClosed
 from .session import Session
 from .study_map import StudyMap
@@ -96,7 +96,7 @@ class StudyPanel:
         self._cancel = threading.Event()
         self._thread: threading.Thread | None = None
         self._busy = False  #: a study started and its final status is not shown yet
-        self._dir = tempfile.TemporaryDirectory(prefix="decart_study_tab_")
+        self._dir = temp_dir("study_tab")
         self._runs = 0
         self.b_run.on_click(lambda _: None if self.start() else None)
         self.b_cancel.on_click(lambda _: self.cancel())
