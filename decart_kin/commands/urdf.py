@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
+from ..errors import InvalidInput
 from ._common import add_design_arg, design_of
 
 
@@ -22,8 +24,10 @@ def run(args: argparse.Namespace) -> int:
     design = design_of(args)
     data = urdf_bytes(build_robot(design), design)
     if args.output:
-        with open(args.output, "wb") as f:
-            f.write(data)
+        try:
+            Path(args.output).write_bytes(data)
+        except OSError as exc:
+            raise InvalidInput(f"{args.output}: cannot write: {exc.strerror or exc}") from None
         print(f"wrote {args.output} ({len(data)} bytes)", file=sys.stderr)
     else:
         sys.stdout.buffer.write(data)

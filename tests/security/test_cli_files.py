@@ -193,3 +193,10 @@ def test_a_fifo_as_design_file_is_refused_not_waited_on(tmp_path: Path, capsys):
     os.mkfifo(fifo)
     rc, _, err = _run(["urdf", "--design", str(fifo)], capsys)
     _assert_one_line_refusal(rc, err, "urdf", fifo)
+
+
+def test_an_unwritable_output_file_is_one_line(tmp_path: Path, capsys):
+    target = tmp_path / "no-such-dir" / "leg.urdf"
+    for command in ("urdf", "export"):
+        rc, _, err = _run([command, "-o", str(target)], capsys)
+        _assert_one_line_refusal(rc, err, command, target)
