@@ -102,7 +102,7 @@ class DaskBackend:
             connect_s, handshake_s = timeouts(connect_timeout_s, handshake_timeout_s)
             url = probe_scheduler(address, connect_s, handshake_s).url
             try:
-                self.client = Client(url, timeout=f"{connect_s + handshake_s}s")
+                self.client = _bounded_client(url, connect_s + handshake_s)
             except (OSError, TimeoutError, ValueError, TypeError, MemoryError) as exc:
                 raise InvalidInput(f"--scheduler {address[:100]!r}: cannot connect to a Dask scheduler there "
                                    f"({type(exc).__name__}: {str(exc)[:200]}); give tcp://HOST:PORT of a running "
@@ -137,6 +137,32 @@ class DaskBackend:
         self.client.close()
         if self._cluster is not None:
             self._cluster.close()
+
+
+def _bounded_client(url: str, timeout_s: float) -> Any:
+    """``distributed.Client(url)`` within ``timeout_s`` (+1 s) in all: Dask bounds the connect, not the handshake.
+
+    The probe has already seen a handshake on its own connection; this bounds the client's, so a scheduler
+    that answers once and then stays silent cannot hang the command (the stuck thread is a daemon).
+    """
+    from distributed import Client
+
+    box: dict[str, Any] = {}
+
+    def connect() -> None:
+        try:
+            box["client"] = Client(url, timeout=f"{timeout_s}s")
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread as it is
+            box["error"] = exc
+
+    t = threading.Thread(target=connect, name="dask-connect", daemon=True)
+    t.start()
+    t.join(timeout_s + 1.0)
+    if t.is_alive():
+        raise TimeoutError(f"no complete Dask handshake within {timeout_s:g} s")
+    if "error" in box:
+        raise box["error"]
+    return box["client"]
 
 
 def _check_workers(n: int, flag: str) -> None:

@@ -153,3 +153,17 @@ def test_the_probe_accepts_a_dask_handshake_and_parses_addresses():
     for bad in ("tcp://127.0.0.1:0", "tcp://127.0.0.1:99999", "tcp://127.0.0.1:x", "tcp://:1", "a b:1", ""):
         with pytest.raises(InvalidInput, match="--scheduler"):
             parse_address(bad)
+
+
+def test_a_scheduler_silent_after_the_first_handshake_is_refused_in_bounded_time(short_timeouts, tmp_path, capsys):
+    seen: list[int] = []
+
+    def once_then_silent(conn: socket.socket) -> None:
+        seen.append(1)
+        if len(seen) == 1:
+            handshake(conn)  # the probe's connection gets a real handshake; Dask's own gets nothing
+
+    with listener(once_then_silent) as port:
+        rc, err, elapsed = _study(f"tcp://127.0.0.1:{port}", tmp_path / "out", capsys)
+    assert "no complete Dask handshake within" in _one_line(rc, err)
+    assert len(seen) >= 2 and elapsed < BOUND_S
