@@ -70,6 +70,10 @@ class Worker:
         except OSError:
             pass
         self.process.join(timeout=timeout_s)
+        if self.process.exitcode is not None:  # reaped: what a killed job left in the temp dir goes now
+            from .tempdirs import remove_of
+
+            remove_of(self.pid)
         return self.process.exitcode
 
 

@@ -7,9 +7,10 @@ job's copy of its upload in a worker) is made by :func:`temp_dir`, named
 * the ``with`` block (or the owner's ``cleanup()``) that made it, on success and on error;
 * :func:`remove_own` on a clean stop (the app's lifespan end: Ctrl-C or SIGTERM), for the ones still
   held (a Study tab open at the time), and at interpreter exit;
-* :func:`sweep` at start-up (and after the job workers stop), for what a process left when it could not
-  clean up (``kill -9``, a segfault, a worker killed by a cancel): every such directory whose owner
-  process is gone and that belongs to this user is removed. A live owner's directories are never touched.
+* :func:`remove_of` when the server reaps a job worker it killed (a cancel, a time-out), and
+  :func:`sweep` at start-up and after the job workers stop, for what a process left when it could not
+  clean up (``kill -9``, a segfault): every such directory whose owner process is gone and that belongs
+  to this user is removed. A live owner's directories are never touched.
 """
 
 from __future__ import annotations
@@ -76,6 +77,18 @@ def sweep(root: str | Path | None = None) -> list[Path]:
             continue
         shutil.rmtree(entry, ignore_errors=True)
         if not entry.exists():
+            removed.append(entry)
+    return removed
+
+
+def remove_of(pid: int, root: str | Path | None = None) -> list[Path]:
+    """Remove the directories of process ``pid`` once it is gone (a job worker just reaped); returns those removed."""
+    if pid == os.getpid() or _alive(pid):
+        return []
+    removed = []
+    for entry in _entries(root):
+        if _ours(entry, pid) is not None:
+            shutil.rmtree(entry, ignore_errors=True)
             removed.append(entry)
     return removed
 

@@ -111,3 +111,26 @@ def test_sigterm_stops_decart_serve_without_leftovers(tmp_path: Path):
             proc.wait()
     assert not (tmp_path / f"decart-study_tab-{proc.pid}-test").exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith("decart-")]
+
+
+def hold_a_temp_dir(tmp: str, ready) -> None:
+    """A job worker's work: a temporary directory with the uploaded file, then it waits to be killed."""
+    tempfile.tempdir = tmp
+    d = tempdirs.temp_dir("upload")
+    (Path(d.name) / "leg.urdf").write_text("<robot name='r'/>")
+    ready.send(d.name)
+    time.sleep(120)
+
+
+def test_a_killed_job_worker_leaves_nothing_once_reaped(tmp_root: Path):
+    from app.job_worker import Worker, context
+
+    ctx = context()
+    ours, theirs = ctx.Pipe(duplex=True)
+    proc = ctx.Process(target=hold_a_temp_dir, args=(str(tmp_root), theirs), daemon=True)
+    proc.start()
+    assert ours.poll(120)
+    held = Path(ours.recv())
+    assert held.is_dir()
+    Worker(proc, ours).close()  # SIGKILL (a cancel), then reap: its directory goes
+    assert not held.exists()
