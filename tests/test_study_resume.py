@@ -180,3 +180,11 @@ def test_a_directory_as_optuna_db_is_refused(tmp_path: Path, capsys):
 def test_an_optimisation_refuses_the_results_of_a_study(study_dir: Path, capsys):
     # the study's results.parquet is readable, but it is not this optimisation's
     _refused([*OPTIMIZE, "-o", str(study_dir)], capsys, study_dir / "results.parquet", "another study")
+
+
+def test_an_oversized_results_file_is_refused_unread(study_dir: Path, capsys, monkeypatch):
+    from decart_kin.study import stored_rows
+
+    results = study_dir / "results.parquet"
+    monkeypatch.setattr(stored_rows, "MAX_FILE_BYTES", results.stat().st_size - 1)
+    _refused([*STUDY, "-o", str(study_dir)], capsys, results, "a stored results file has at most")

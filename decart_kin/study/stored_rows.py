@@ -24,6 +24,8 @@ from .space import MAX_POINTS
 META_KEYS = (b"decart_study", b"decart_optimize")
 #: Entries of the metadata that may change between two runs of the same study (a grid that grew).
 _MUTABLE = ("points",)
+#: Largest stored results file [bytes] (its footer is read whole).
+MAX_FILE_BYTES = 2**30
 #: Most bytes of the data a stored file may unpack into.
 MAX_UNCOMPRESSED_BYTES = 2**30
 MAX_METADATA_BYTES = 1 << 20
@@ -91,6 +93,12 @@ def check_stored_file(path: Path, expected: Any, foreign_ok: bool = False) -> li
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    try:
+        size = path.stat().st_size
+    except OSError as exc:
+        raise _bad(path, f"cannot read ({exc.strerror or exc})") from None
+    if size > MAX_FILE_BYTES:
+        raise _bad(path, f"{size} bytes; a stored results file has at most {MAX_FILE_BYTES}")
     try:
         pf = pq.ParquetFile(path)
         md = pf.metadata
