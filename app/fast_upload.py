@@ -1,12 +1,12 @@
 """FAST of an uploaded URDF/MJCF leg (``POST /api/fast`` with ``model``): the request part and the job.
 
 Untrusted input: the file travels as text in the JSON body (the body limit applies), its name is a
-bare file name (no folders), its size is bounded, and the library's reader
-(:func:`decart_kin.fast.model_file.read_model_file`) refuses DTDs, entities, MJCF ``<include>`` and
-oversize files. The text is written into a fresh temporary folder under its bare name, so no path of
-the file can reach outside that folder (Pinocchio does not read meshes to build the model). The leg is
-loaded once in the API process to refuse a bad file with 422 before a job is queued, and again in the
-job's worker process.
+bare file name (no folders), its size is bounded, and :func:`decart_kin.model_prescan.prescan` (with
+``uploaded=True``) refuses, before any C++ reader sees the text, DTDs, entities, trees and chains past
+the stated bounds, MJCF generators, includes and attachments, every file reference and every non-finite
+number. The text is written into a fresh temporary folder under its bare name. The leg is loaded once to
+refuse a bad file with 422 before a job is queued, in a capped process of its own
+(:func:`app.model_parse.run_isolated`, never the server's process), and again in the job's worker process.
 """
 
 from __future__ import annotations
@@ -23,6 +23,9 @@ from pydantic import BaseModel, ConfigDict, Field
 
 from decart_kin.errors import InvalidInput
 from decart_kin.fast import FastParams
+from decart_kin.model_prescan import prescan
+
+from .model_parse import run_isolated
 
 #: Largest uploaded model text [characters] (the peer models are 19-60 kB; the body limit is 2 MB).
 MAX_UPLOAD_CHARS = 1_500_000
@@ -70,13 +73,20 @@ class FastFileJob:
         name = Path(self.filename).name
         if name != self.filename or name in ("", ".", ".."):
             raise InvalidInput(f"filename {self.filename[:70]!r}: a bare file name is needed")
+        prescan(self.content.encode("utf-8"), name, uploaded=True)
         path = folder / name
         path.write_text(self.content, encoding="utf-8")
         return leg_from_urdf(path, self.foot_frame, self.hip_pitch_joint, self.leg_joints, self.knee_joint,
                              springs=self.params.springs)
 
     def check(self) -> None:
-        """Load the leg and bound the work now (InvalidInput -> 422), not only in the worker."""
+        """Load the leg and bound the work now (InvalidInput -> 422), in a capped process of its own."""
+        name = Path(self.filename).name
+        prescan(self.content.encode("utf-8"), name, uploaded=True)  # the bounds, before a process starts
+        run_isolated(_check_in_child, self, source=f"model file {name!r}")
+
+    def check_here(self) -> None:
+        """Load the leg and bound the work in this process (what :meth:`check`'s child process runs)."""
         from decart_kin.fast.params import check_work
 
         with tempfile.TemporaryDirectory(prefix="decart-upload-") as tmp:
@@ -93,6 +103,29 @@ class FastFileJob:
             leg = self.leg(Path(tmp))
             res = fast_for_leg(leg, self.params, progress=progress, cancel=cancel)
         return FastJobResult(result=res, design_digest=self.digest, serial=False)
+
+
+def _check_in_child(job: FastFileJob) -> None:
+    job.check_here()
+
+
+def _guess_in_child(name: str, text: str):
+    from decart_kin.fast.leg_guess import guess_leg
+
+    with tempfile.TemporaryDirectory(prefix="decart-upload-") as tmp:
+        path = Path(tmp) / name
+        path.write_text(text, encoding="utf-8")
+        return guess_leg(path)
+
+
+def guess_uploaded_leg(name: str, text: str):
+    """The :class:`~decart_kin.fast.leg_guess.LegGuess` of an uploaded file, read in a capped process of its own.
+
+    ``name`` is a checked bare file name. Raises InvalidModelFile (pre-scan, reader, or a bound of
+    :func:`app.model_parse.run_isolated`).
+    """
+    prescan(text.encode("utf-8"), name, uploaded=True)
+    return run_isolated(_guess_in_child, name, text, source=f"model file {name!r}")
 
 
 def fast_file_job(upload: ModelUpload, params: FastParams) -> FastFileJob:

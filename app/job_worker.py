@@ -22,8 +22,8 @@ from multiprocessing.connection import Connection
 from typing import Any
 
 #: Modules the fork server imports once, so that every worker has them already.
-PRELOAD = ["pinocchio", "proxsuite", "scipy.linalg", "decart_kin.fast", "decart_kin.serial", "decart_kin.rods",
-           "decart_kin.models", "decart_kin.actuators", "app.fast_jobs", "app.jobs"]
+PRELOAD = ["pinocchio", "proxsuite", "mujoco", "scipy.linalg", "decart_kin.fast", "decart_kin.serial",
+           "decart_kin.rods", "decart_kin.models", "decart_kin.actuators", "app.fast_jobs", "app.jobs"]
 PROGRESS_EVERY_S = 0.05  #: a worker sends at most this often a progress message [s]
 
 _ctx_lock = threading.Lock()

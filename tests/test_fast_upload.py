@@ -24,6 +24,23 @@ def _model(text: str, filename: str = "leg.urdf", **over):
             "leg_joints": ["hip_pitch", "knee"], "knee_joint": "knee", **over}
 
 
+def without_files(text: str) -> str:
+    """An MJCF with no file reference (an upload may have none): meshes, textures and the geoms using them dropped.
+
+    Cassie's bodies have explicit inertials, so the leg FAST measures is the same.
+    """
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(text)
+    for parent in root.iter():
+        for child in list(parent):
+            if child.tag in ("mesh", "texture") or (child.tag == "geom" and "mesh" in child.attrib):
+                parent.remove(child)
+            for key in ("file", "meshdir", "texturedir", "texture"):
+                child.attrib.pop(key, None)
+    return ET.tostring(root, encoding="unicode")
+
+
 def _done(client, r):
     assert r.status_code == 202, r.text
     job = r.json()
@@ -47,7 +64,7 @@ def test_uploaded_urdf_gives_the_cli_result(client, tmp_path):
 @pytest.mark.skipif(not CASSIE.is_file(), reason="../shared/peers/cassie absent")
 @pytest.mark.parametrize("springs", ["rigid", "compliant"])
 def test_uploaded_cassie_mjcf_with_its_loops(client, springs):
-    model = {"filename": "cassie_fixed.xml", "content": CASSIE.read_text(), "foot_frame": "left-foot",
+    model = {"filename": "cassie_fixed.xml", "content": without_files(CASSIE.read_text()), "foot_frame": "left-foot",
              "hip_pitch_joint": "left-hip-pitch", "knee_joint": "left-knee",
              "leg_joints": ["left-hip-roll", "left-hip-yaw", "left-hip-pitch", "left-knee", "left-shin",
                             "left-tarsus", "left-foot"]}

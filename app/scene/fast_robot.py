@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import functools
 import re
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -27,7 +26,7 @@ from decart_kin.commands.fast import parse_params
 from decart_kin.errors import DecartError, InvalidInput
 from decart_kin.fast import FastResult
 
-from ..fast_upload import FILENAME_PATTERN, MAX_UPLOAD_CHARS, ModelUpload, fast_file_job
+from ..fast_upload import FILENAME_PATTERN, MAX_UPLOAD_CHARS, ModelUpload, fast_file_job, guess_uploaded_leg
 from ..jobs import FastJobResult, client_key
 from .events import LEGS, SessionClosed
 from .session import Session
@@ -152,14 +151,9 @@ class RobotRow:
 
     def accept_file(self, name: str, content: bytes) -> bool:
         """Check an uploaded file and fill the leg fields with guesses; a refusal keeps the previous file."""
-        from decart_kin.fast.leg_guess import guess_leg
-
         try:
             text = check_file(name, content)
-            with tempfile.TemporaryDirectory(prefix="decart-upload-") as tmp:
-                path = Path(tmp) / name
-                path.write_text(text, encoding="utf-8")
-                guess = guess_leg(path)
+            guess = guess_uploaded_leg(name, text)  # read in a capped process of its own, never here
         except FieldRefused as exc:
             self._refuse(exc)
             return False

@@ -7,21 +7,23 @@ status 2, HTTP 422) whose message names the file, the link or joint, the problem
 from __future__ import annotations
 
 import math
-import re
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import InvalidModelFile
+from ..model_prescan import prescan
 
 #: Largest model file FAST reads [bytes] (the peer models are 19-60 kB).
 MAX_MODEL_BYTES = 4_000_000
-_FORBIDDEN = (b"<!DOCTYPE", b"<!ENTITY", b"<!doctype", b"<!entity")
-_INCLUDE = re.compile(rb"<\s*include\b")  # linear: a literal prefix, no nested quantifiers
 
 
 def read_model_file(path: str | Path) -> tuple[Path, bytes, str]:
-    """(path, bytes, kind ``urdf``/``mjcf``) of a model file, refused when too big, with entities or includes."""
+    """(path, bytes, kind ``urdf``/``mjcf``) of a model file, refused when too big or by :func:`prescan`.
+
+    The pre-scan (:mod:`decart_kin.model_prescan`) refuses DTDs, entities, MJCF includes and generators,
+    oversize trees and chains, and non-finite numbers before urdfdom or MuJoCo reads the file.
+    """
     p = Path(path)
     if not p.is_file():
         raise InvalidModelFile(f"model file {str(path)!r} does not exist")
@@ -29,22 +31,13 @@ def read_model_file(path: str | Path) -> tuple[Path, bytes, str]:
     if size > MAX_MODEL_BYTES:
         raise InvalidModelFile(f"model file {p.name!r} is {size} bytes; at most {MAX_MODEL_BYTES} are read")
     data = p.read_bytes()
-    for bad in _FORBIDDEN:
-        if bad in data:
-            raise InvalidModelFile(f"model file {p.name!r} has a {bad.decode()} declaration; DTDs and entities "
-                                   f"are refused (plain URDF or MJCF XML only)")
     root = _root_tag(data)
-    if root == "mujoco":
-        kind = "mjcf"
-        if _INCLUDE.search(data):
-            raise InvalidModelFile(f"MJCF file {p.name!r} uses <include>; other files are not read "
-                                   f"(inline the included parts)")
-    elif root == "robot":
-        kind = "urdf"
-    else:
+    if root is not None:  # an element: the pre-scan names what is wrong (a DTD, entities, a bound, another root)
+        prescan(data, p.name)  # before any C++ reader sees the file
+    if root not in ("mujoco", "robot"):
         raise InvalidModelFile(f"model file {p.name!r} has root element {root!r}; FAST reads URDF (<robot>) "
                                f"or MJCF (<mujoco>)")
-    return p, data, kind
+    return p, data, "mjcf" if root == "mujoco" else "urdf"
 
 
 def _root_tag(data: bytes) -> str | None:
@@ -146,17 +139,57 @@ def check_urdf_inertials(data: bytes, source: str) -> None:
 
 
 def check_mjcf_bodies(spec, source: str) -> None:
-    """Refuse MJCF bodies with an explicit inertial whose mass is <= 0 or whose inertia is not finite."""
+    """Refuse MJCF bodies, joints and joint actuators whose numbers cannot make a model; each names the element.
+
+    Bodies with an explicit inertial: a finite mass > 0, a finite ``diaginertia`` >= 0, a finite
+    ``fullinertia`` when one is given (MuJoCo marks an unset one with a NaN first entry, so the common
+    ``diaginertia`` form is accepted), a finite centre of mass and a finite, nonzero orientation. Joints: a
+    finite ``range`` (lower < upper when limited), finite stiffness, damping and armature. Joint
+    actuators: a finite, nonzero gear (a zero gear transmits no torque) and finite control/force ranges.
+    """
+    import mujoco
+
     for b in spec.bodies:
         if not b.explicitinertial:
             continue
+        where = f"{source}: body {b.name!r}"
         mass = float(b.mass)
         if not math.isfinite(mass) or mass <= 0:
-            raise InvalidModelFile(f"{source}: body {b.name!r} has mass {mass:g} kg; a body's mass must be a "
-                                   f"finite number > 0 kg")
-        vals = np.concatenate([np.asarray(b.inertia, float), np.asarray(b.fullinertia, float), np.asarray(b.ipos)])
-        if not np.all(np.isfinite(vals)):
-            raise InvalidModelFile(f"{source}: body {b.name!r} has a non-finite inertia or centre of mass")
+            raise InvalidModelFile(f"{where} has mass {mass:g} kg; a body's mass must be a finite number > 0 kg")
+        diag = np.asarray(b.inertia, float)
+        full = np.asarray(b.fullinertia, float)
+        if not np.all(np.isfinite(diag)) or np.any(diag < 0):
+            raise InvalidModelFile(f"{where} has diaginertia {diag.tolist()}; finite values >= 0 kg·m² are needed")
+        if not math.isnan(full[0]) and not np.all(np.isfinite(full)):
+            raise InvalidModelFile(f"{where} has fullinertia {full.tolist()}; finite values are needed [kg·m²]")
+        if not np.all(np.isfinite(np.asarray(b.ipos, float))):
+            raise InvalidModelFile(f"{where} has a non-finite centre of mass (inertial pos); finite values [m]")
+        quat = np.asarray(b.iquat, float)
+        if not np.all(np.isfinite(quat)) or not np.any(quat):
+            raise InvalidModelFile(f"{where} has inertial quat {quat.tolist()}; a finite, nonzero quaternion")
+    for j in spec.joints:
+        where = f"{source}: joint {j.name!r}"
+        rng = np.asarray(j.range, float)
+        if not np.all(np.isfinite(rng)):
+            raise InvalidModelFile(f"{where} has range {rng.tolist()}; a finite range is needed")
+        if j.limited == mujoco.mjtLimited.mjLIMITED_TRUE and not rng[0] < rng[1]:
+            raise InvalidModelFile(f"{where} is limited with range {rng.tolist()}; lower < upper is needed")
+        for attr in ("stiffness", "damping", "armature", "springref", "ref", "frictionloss"):
+            v = np.asarray(getattr(j, attr), float)
+            if not np.all(np.isfinite(v)):
+                raise InvalidModelFile(f"{where} has {attr} {v.tolist()}; a finite number is needed")
+    for a in spec.actuators:
+        if a.trntype != mujoco.mjtTrn.mjTRN_JOINT:
+            continue
+        where = f"{source}: actuator {a.name or a.target!r} of joint {a.target!r}"
+        gear = float(a.gear[0])
+        if not math.isfinite(gear) or gear == 0:
+            raise InvalidModelFile(f"{where} has gear {gear:g}; a finite, nonzero gear is needed (a zero gear "
+                                   f"transmits no torque)")
+        for attr in ("ctrlrange", "forcerange"):
+            v = np.asarray(getattr(a, attr), float)
+            if not np.all(np.isfinite(v)):
+                raise InvalidModelFile(f"{where} has {attr} {v.tolist()}; a finite range is needed")
 
 
 def _number(text: str | None) -> float | None:

@@ -59,3 +59,34 @@ class SleepOnce(Sleep):
     """A :class:`Sleep` whose worker is replaced after it (as an uploaded file's job's worker is)."""
 
     retire_worker: ClassVar[bool] = True
+
+
+# -- functions run_isolated runs in a model-check process (issue 21 items 1-2) ---------------------------
+def crash() -> None:
+    """Die as a C++ reader does on a stack overflow (SIGSEGV)."""
+    import signal
+
+    os.kill(os.getpid(), signal.SIGSEGV)
+
+
+def spin() -> None:
+    """Burn CPU forever (a reader that loops)."""
+    while True:
+        pass
+
+
+def hog(gib: float) -> int:
+    """Allocate and touch ``gib`` GiB (a model that expands while it parses)."""
+    block = bytearray(int(gib * 1024**3))
+    block[::4096] = b"\x01" * len(block[::4096])
+    return len(block)
+
+
+def pid() -> int:
+    """The process id of the process this runs in."""
+    return os.getpid()
+
+
+def nap(seconds: float) -> None:
+    """Sleep without using CPU (a reader blocked on something)."""
+    time.sleep(seconds)
