@@ -42,6 +42,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="the access token when bound beyond loopback (default: $DECART_TOKEN, else a generated one, "
         "printed in the address)",
     )
+    p.add_argument(
+        "--forwarded-allow-ips",
+        default=None,
+        metavar="IPS",
+        help="comma-separated addresses of reverse proxies whose X-Forwarded-For/-Proto headers are trusted "
+        "(default: none: a client is the address of its connection, whatever headers it sends)",
+    )
     p.set_defaults(func=run)
 
 
@@ -92,5 +99,9 @@ def run(args: argparse.Namespace) -> int:
     # Host/Origin/token checks
     app = create_app(viser_host="127.0.0.1", viser_port=args.viser_port, on_started=_announce, access=access)
 
-    uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level, workers=1)
+    # uvicorn trusts X-Forwarded-For from 127.0.0.1 by default: a local client could then pose as any number of
+    # clients (and pass the per-client job cap). Only a proxy the operator names is trusted.
+    proxies = {"proxy_headers": True, "forwarded_allow_ips": args.forwarded_allow_ips} \
+        if args.forwarded_allow_ips else {"proxy_headers": False}
+    uvicorn.run(app, host=args.host, port=args.port, log_level=args.log_level, workers=1, **proxies)
     return 0

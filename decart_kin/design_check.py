@@ -110,6 +110,13 @@ def design_from_uploaded_urdf(data: bytes, source: str = "<urdf>") -> Design:
 
     if len(data) > MAX_DESIGN_BYTES:
         raise InvalidDesign([f"<file>: {len(data)} bytes; URDF files up to {MAX_DESIGN_BYTES} bytes"], source)
+    from .errors import InvalidModelFile
+    from .model_prescan import prescan
+
+    try:
+        prescan(data, source)  # the bounds of every untrusted model file, before any XML tree is built
+    except InvalidModelFile as exc:
+        raise InvalidDesign([f"<urdf>: {exc}"], source) from None
     design = design_from_urdf(data)
     check_design(design, source)
     body = _canonical(data, source)
