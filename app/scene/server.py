@@ -18,6 +18,7 @@ from decart_kin.fast import FastResult
 from decart_kin.rods import RodState
 
 from ..state import ExplorerState
+from ..viser_guard import ClientGuard, guard_client
 from ..viser_port import BROWSER_BLOCKED_PORTS, ViserPortError, bind_problem, candidate_ports, no_free_port_message
 from .events import LegName
 from .panels import Panels, build_panels
@@ -103,6 +104,7 @@ class ExplorerScene:
         self.candidates = candidate_ports(port)
         self.server: viser.ViserServer | None = None
         self.tabs: dict[int, Tab] = {}
+        self._guards: dict[int, ClientGuard] = {}  #: each tab's websocket guard (:mod:`app.viser_guard`)
         self._lock = threading.Lock()
 
     @property
@@ -147,21 +149,41 @@ class ExplorerScene:
         return self
 
     def _connect(self, client: viser.ClientHandle) -> None:
+        guard = guard_client(client)  # before any input exists: every upload, GUI value and camera pose is checked
         client.camera.position = CAMERA_POSITION
         client.camera.look_at = CAMERA_LOOK_AT
+        session = None
         try:
             session = Session(client, self.state)
             tab = Tab(session, build_panels(session))
         except Exception:  # never leave a tab with a half-built scene silently
+            if session is not None:
+                session.close()
+            if not self._connected(client):  # the tab left while it was being built: nothing to report
+                return
             log.exception("building the explorer for client %s failed", client.client_id)
             client.add_notification("Explorer error", "Building the scene failed; see the server log.", color="red")
             return
         with self._lock:
-            self.tabs[client.client_id] = tab
+            # viser forgets a client before it calls _disconnect: a tab that left while it was being built is
+            # not connected any more here, and _disconnect (which takes this lock) found no tab to close
+            alive = self._connected(client)
+            if alive:
+                self.tabs[client.client_id] = tab
+                self._guards[client.client_id] = guard
+        if not alive:
+            session.close()
+
+    def _connected(self, client: viser.ClientHandle) -> bool:
+        server = self.server
+        return server is not None and client.client_id in server.get_clients()
 
     def _disconnect(self, client: viser.ClientHandle) -> None:
         with self._lock:
             tab = self.tabs.pop(client.client_id, None)
+            guard = self._guards.pop(client.client_id, None)
+        if guard is not None:
+            guard.forget_uploads()
         if tab is not None:
             tab.session.close()
 
@@ -211,6 +233,7 @@ class ExplorerScene:
         with self._lock:
             tabs = list(self.tabs.values())
             self.tabs.clear()
+            self._guards.clear()
         for tab in tabs:
             tab.session.close()
         if self.server is not None:
