@@ -33,6 +33,9 @@ TOKEN_HEADER = "x-decart-token"
 TOKEN_ENV = "DECART_TOKEN"
 LOOPBACK_NAMES = ("localhost", "127.0.0.1", "::1")
 _SAFE_METHODS = frozenset({"GET", "HEAD", "OPTIONS"})
+#: Methods no route of the app answers, ever: they get their 405 (with ``Allow``) without a token, as a
+#: method error comes before an authorisation one (no route runs, nothing is read or changed).
+_UNROUTED_METHODS = frozenset({"TRACE", "CONNECT"})
 
 
 def is_loopback(host: str) -> bool:
@@ -195,6 +198,9 @@ class AccessGuard:
                 headers.get("origin"), host):
             refusal = (403, "ForeignOrigin", f"Origin {headers.get('origin', '')[:100]!r} may not change this "
                        "server's state (only pages served by this server may)")
+        if refusal is None and not websocket and scope.get("method") in _UNROUTED_METHODS:
+            await self.app(scope, receive, send)  # the app's 405 handler answers, naming the allowed methods
+            return
         token, from_query = presented_token(scope, headers)
         if refusal is None and not p.token_ok(token):
             refusal = (401, "TokenRequired", "this server is reachable from the network: give the token it printed "

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from fastapi import APIRouter
 from fastapi.responses import Response
 from pydantic import BaseModel, ConfigDict, Field, model_validator
@@ -35,12 +37,30 @@ class DesignOut(BaseModel):
     toml: str = Field(description="the design file")
 
 
+def _exactly_one(schema: dict[str, Any]) -> None:
+    """The schema states what :meth:`DesignUpdate._one_of` checks: ``values`` or ``toml``, the other absent or null."""
+    schema["oneOf"] = [
+        {"required": ["values"], "properties": {"values": {"type": "object"}, "toml": {"type": "null"}}},
+        {"required": ["toml"], "properties": {"toml": {"type": "string"}, "values": {"type": "null"}}},
+    ]
+
+
+#: The flat design keys a client may change, each with its valid range (the schema of ``values``).
+_VALUE_KEYS: dict[str, Any] = {f.key: {"type": "number", "minimum": f.lower, "maximum": f.upper, "description": f.unit}
+               for f in FIELDS}
+
+
 class DesignUpdate(BaseModel):
     """Either some flat keys to change, or a whole design file (TOML text); not both."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", json_schema_extra=_exactly_one)
 
-    values: dict[str, StrictFinite] | None = Field(None, examples=[{"thigh_length": 0.3}])
+    values: dict[str, StrictFinite] | None = Field(
+        None, examples=[{"thigh_length": 0.3}],
+        description="flat design keys to change, each within its range (the changed design is then checked as a "
+                    "whole: rods that lock or collide are refused)",
+        json_schema_extra={"anyOf": [{"type": "object", "properties": _VALUE_KEYS, "additionalProperties": False},
+                                     {"type": "null"}]})
     toml: str | None = Field(None, max_length=MAX_TEXT_BYTES, description="a complete design file (TOML)")
 
     @model_validator(mode="after")

@@ -140,16 +140,30 @@ def error_body(message: str, error: str, field: str | None = None, problems: lis
 
 
 def allowed_methods(request: Request) -> list[str]:
-    """The methods the routes of the request's path answer (for a 405's ``Allow`` header)."""
+    """The methods the routes of the request's path answer (for a 405's ``Allow`` header).
+
+    The API's routes come from the OpenAPI paths (FastAPI's included routers hide their routes' methods),
+    the app's other routes (pages, relays) from the routes themselves.
+    """
+    import re
+
     from starlette.routing import Match
 
+    path = request.url.path
     methods: set[str] = set()
+    for template, ops in (request.app.openapi().get("paths") or {}).items():
+        pattern = "^" + re.sub(r"\\\{[^/]+?\\\}", "[^/]+", re.escape(template)) + "$"
+        if re.match(pattern, path):
+            methods |= {m.upper() for m in ops if m.upper() in _HTTP_METHODS}
     scope = dict(request.scope, method="GET")
     for route in request.app.routes:
-        match, _ = route.matches(scope)
-        if match != Match.NONE and getattr(route, "methods", None):
-            methods |= set(route.methods)
+        route_methods = getattr(route, "methods", None)
+        if route_methods and route.matches(scope)[0] != Match.NONE:
+            methods |= set(route_methods)
     return sorted(methods)
+
+
+_HTTP_METHODS = frozenset({"GET", "HEAD", "POST", "PUT", "DELETE", "PATCH", "OPTIONS"})
 
 
 def install(app: FastAPI) -> None:

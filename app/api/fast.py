@@ -19,9 +19,39 @@ from ..fast_upload import ModelUpload, fast_file_job
 from ..jobs import FastJobResult, Status, client_key, fast_job, fast_params
 from ..state import ExplorerState
 from .deps import State, get_state
-from .errors import BadInput
+from .errors import BadInput, ErrorBody
 
 router = APIRouter(tags=["fast"])
+
+
+def _params_schema() -> dict[str, Any]:
+    """The JSON schema of ``params``: every FastParams name with its type, range or choices (as the server checks).
+
+    A number may also come as text (``"inf"``, ``"1e-4"``, the CLI's form), so text is allowed beside it.
+    What the schema cannot state: t_min_s < t_max_s, resolution_s >= dt_s, and the work bound
+    (:data:`decart_kin.fast.params.MAX_WORK_STEPS`); those are refused with 422 naming them.
+    """
+    import dataclasses
+
+    from decart_kin.fast.params import CHOICES, RANGES, SUBSTEPS_RANGE, FastParams
+
+    text = {"type": "string"}
+    props: dict[str, Any] = {}
+    for f in dataclasses.fields(FastParams):
+        if f.name in CHOICES:
+            props[f.name] = {"type": "string", "enum": list(CHOICES[f.name])}
+        elif f.name in RANGES:
+            lo, hi, lo_open = RANGES[f.name]
+            number: dict[str, Any] = {"type": "number", ("exclusiveMinimum" if lo_open else "minimum"): lo}
+            if hi != float("inf"):
+                number["maximum"] = hi
+            props[f.name] = {"anyOf": [number, text]}
+        elif f.type == "int":
+            props[f.name] = {"anyOf": [{"type": "integer", "minimum": SUBSTEPS_RANGE[0],
+                                        "maximum": SUBSTEPS_RANGE[1]}, text]}
+        else:
+            props[f.name] = {"anyOf": [{"type": "boolean"}, {"type": "string", "enum": ["true", "false", "1", "0"]}]}
+    return {"anyOf": [{"type": "object", "properties": props, "additionalProperties": False}, {"type": "null"}]}
 
 
 class FastRequest(BaseModel):
@@ -31,7 +61,7 @@ class FastRequest(BaseModel):
     serial: StrictBool = Field(False, description="run on DecARt-S (the serial twin) instead of DecARt")
     params: dict[str, Any] | None = Field(
         None, description="FastParams overrides (gains, resolution, ...); the work they imply is bounded",
-        examples=[{"resolution_s": 0.002}],
+        examples=[{"resolution_s": 0.002}], json_schema_extra=_params_schema(),
     )
     model: ModelUpload | None = Field(
         None, description="an uploaded URDF/MJCF and its leg (as `decart fast --urdf`) instead of the current design")
@@ -97,20 +127,36 @@ def start_fast(req: FastRequest, state: State, request: Request) -> JobOut:
     return job_out(_job(state, job_id))
 
 
-@router.get("/fast/{job_id}", response_model=JobOut, operation_id="get_fast")
+_GONE = {"model": ErrorBody, "description": "the job was cancelled (DELETE): it has no result and never will"}
+_FINISHED = {"model": ErrorBody, "description": "the job had already finished (done or failed): nothing to cancel"}
+
+
+@router.get("/fast/{job_id}", response_model=JobOut, operation_id="get_fast", responses={410: _GONE})
 def get_fast(job_id: str, state: State) -> JobOut:
-    """Status, progress and (when done) the result of a FAST job."""
-    return job_out(_job(state, job_id))
+    """Status, progress and (when done) the result of a FAST job; 410 once it was cancelled."""
+    snap = _job(state, job_id)
+    if snap["status"] == "cancelled":  # DELETE removed it as a resource: never readable again as if it lived
+        raise BadInput("id", f"FAST job {job_id[:40]!r} was cancelled ({snap['message']}); it has no result",
+                       status_code=410)
+    return job_out(snap)
 
 
-@router.delete("/fast/{job_id}", response_model=JobOut, operation_id="cancel_fast")
+@router.delete("/fast/{job_id}", response_model=JobOut, operation_id="cancel_fast", responses={409: _FINISHED})
 async def cancel_fast(job_id: str, request: Request) -> JobOut:
-    """Cancel a FAST job: it reads ``cancelled`` from now on (a finished job is left as it is).
+    """Cancel a FAST job: the answer is the cancelled job, and ``GET`` answers 410 from then on.
 
-    Runs on the event loop (no thread-pool hop, no dependency in a thread): :meth:`JobManager.cancel` never
-    waits, so the answer does not queue behind other requests' work.
+    A job that had finished (done or failed) is left as it is and answered 409; cancelling a cancelled
+    job again answers it as before (DELETE is idempotent). Runs on the event loop (no thread-pool hop):
+    :meth:`JobManager.cancel` never waits, so the answer does not queue behind other requests' work.
     """
     state = get_state(request)
-    _job(state, job_id)
+    before = _job(state, job_id)
+    if before["status"] in ("done", "failed"):
+        raise BadInput("id", f"FAST job {job_id[:40]!r} has already finished ({before['status']}); nothing to "
+                             f"cancel (read it with GET)", status_code=409)
     snap = state.jobs.cancel(job_id)
-    return job_out(snap if snap is not None else _job(state, job_id))
+    snap = snap if snap is not None else _job(state, job_id)
+    if snap["status"] in ("done", "failed"):  # it finished between the two reads
+        raise BadInput("id", f"FAST job {job_id[:40]!r} has already finished ({snap['status']}); nothing to "
+                             f"cancel (read it with GET)", status_code=409)
+    return job_out(snap)

@@ -59,8 +59,12 @@ class FKRequest(BaseModel):
     """An FK request: the six actuated joint angles [rad]."""
     model_config = ConfigDict(extra="forbid")
     joints: dict[str, StrictFinite] = Field(
-        description=f"the six actuated joints [rad]: {', '.join(ACTUATED_JOINTS)}",
+        description=f"the six actuated joints [rad]: {', '.join(ACTUATED_JOINTS)} (each within the current "
+                    "design's joint range, which the schema cannot state: GET /api/design)",
         examples=[{j: 0.0 for j in ACTUATED_JOINTS} | {"leg_length": -0.6, "ankle_pitch": -0.6}],
+        # exactly these six keys (checked in fk()): the schema says so, as the server refuses others
+        json_schema_extra={"properties": {j: {"type": "number"} for j in ACTUATED_JOINTS},
+                           "required": list(ACTUATED_JOINTS), "additionalProperties": False},
     )
 
 

@@ -25,6 +25,31 @@ ANKLE_LIMITS: tuple[str, ...] = get_args(AnkleLimits)
 FootFrame = Literal["ankle", "sole"]
 FOOT_FRAMES: tuple[str, ...] = get_args(FootFrame)
 #: The choices of every string-valued field.
+#: The valid range of each number field: (lower, upper, lower bound open); sim_substeps: integers in [1, 100].
+RANGES: dict[str, tuple[float, float, bool]] = {
+    "length_factor": (0.0, 1.0, True),
+    "loop_kp": (0.0, 1e8, False),
+    "loop_kd": (0.0, 1e5, False),
+    "tilt_deg": (0.0, 80.0, True),
+    **{name: (0.0, 1e7, False) for name in ("foot_kp", "foot_kd", "posture_kp", "posture_kd")},
+    "foot_weight": (0.0, 1e6, True),
+    "posture_weight": (0.0, 1e6, True),
+    "foot_orientation_weight": (0.0, 1e6, False),
+    "torque_limit_scale": (0.0, math.inf, True),
+    "velocity_limit_scale": (0.0, math.inf, True),
+    "qp_eps_abs": (1e-14, 1e-2, False),
+    "position_brake_radps2": (0.0, math.inf, True),
+    "dt_s": (1e-5, 0.05, False),
+    "end_tolerance_frac": (0.0, 1.0, True),
+    "velocity_tolerance_mps": (0.0, 100.0, True),
+    "t_min_s": (0.0, 100.0, True),
+    "t_max_s": (0.0, 100.0, True),
+    "t_guess_s": (0.0, 100.0, True),
+    "resolution_s": (1e-5, 1.0, False),
+    "profile_dt_s": (1e-5, 1.0, False),
+}
+SUBSTEPS_RANGE: tuple[int, int] = (1, 100)
+
 CHOICES: dict[str, tuple[str, ...]] = {
     "posture": POSTURES, "start_foot": START_FOOT, "springs": SPRINGS, "ankle_limits": ANKLE_LIMITS,
     "decart_foot_frame": FOOT_FRAMES,
@@ -134,29 +159,10 @@ class FastParams:
             if not ok:
                 problems.append(f"{name}={v!r}: valid range {'(' if lo_open else '['}{lo:g}, {hi:g}]")
 
-        rng("length_factor", 0.0, 1.0, lo_open=True)
-        rng("loop_kp", 0.0, 1e8)
-        rng("loop_kd", 0.0, 1e5)
-        rng("tilt_deg", 0.0, 80.0, lo_open=True)
-        for name in ("foot_kp", "foot_kd", "posture_kp", "posture_kd"):
-            rng(name, 0.0, 1e7)
-        rng("foot_weight", 0.0, 1e6, lo_open=True)
-        rng("posture_weight", 0.0, 1e6, lo_open=True)
-        rng("foot_orientation_weight", 0.0, 1e6)
-        rng("torque_limit_scale", 0.0, math.inf, lo_open=True)
-        rng("velocity_limit_scale", 0.0, math.inf, lo_open=True)
-        rng("qp_eps_abs", 1e-14, 1e-2)
-        rng("position_brake_radps2", 0.0, math.inf, lo_open=True)
-        rng("dt_s", 1e-5, 0.05)
-        rng("end_tolerance_frac", 0.0, 1.0, lo_open=True)
-        rng("velocity_tolerance_mps", 0.0, 100.0, lo_open=True)
-        rng("t_min_s", 0.0, 100.0, lo_open=True)
-        rng("t_max_s", 0.0, 100.0, lo_open=True)
-        rng("t_guess_s", 0.0, 100.0, lo_open=True)
-        rng("resolution_s", 1e-5, 1.0)
-        rng("profile_dt_s", 1e-5, 1.0)
+        for name, (lo, hi, lo_open) in RANGES.items():
+            rng(name, lo, hi, lo_open=lo_open)
         sub = self.sim_substeps
-        if not isinstance(sub, int) or isinstance(sub, bool) or not 1 <= sub <= 100:
+        if not isinstance(sub, int) or isinstance(sub, bool) or not SUBSTEPS_RANGE[0] <= sub <= SUBSTEPS_RANGE[1]:
             problems.append(f"sim_substeps={self.sim_substeps!r}: an integer in [1, 100]")
         for name, choices in CHOICES.items():
             if getattr(self, name) not in choices:

@@ -88,9 +88,12 @@ def test_cancel_over_the_api_reads_cancelled(client):
     job_id = r.json()["id"]
     r = client.delete(f"/api/fast/{job_id}")
     assert r.status_code == 200 and r.json()["status"] == "cancelled"
-    for _ in range(10):
-        assert client.get(f"/api/fast/{job_id}").json()["status"] == "cancelled"
+    for _ in range(10):  # never readable again as if it ran (issue 21 item 10): 410, naming the cancel
+        r = client.get(f"/api/fast/{job_id}")
+        assert r.status_code == 410 and "was cancelled" in r.json()["message"], r.text[:300]
         time.sleep(0.05)
+    r = client.delete(f"/api/fast/{job_id}")  # DELETE is idempotent
+    assert r.status_code == 200 and r.json()["status"] == "cancelled"
 
 
 def test_queued_job_cancelled_never_runs(manager, tmp_path):
