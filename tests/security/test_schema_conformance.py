@@ -1,5 +1,7 @@
-"""Issue 21 item 10: the published schema states the constraints the server checks; DELETE really removes a job;
-a method no route answers is 405 (with ``Allow``), before any token check."""
+"""Issue 21 item 10: the published schema states the constraints the server checks.
+
+DELETE really removes a job; a method no route answers is 405 (with ``Allow``), before any token check.
+"""
 
 from __future__ import annotations
 
