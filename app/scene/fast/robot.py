@@ -25,9 +25,8 @@ from pydantic import ValidationError
 from decart_kin.errors import DecartError, InvalidInput
 from decart_kin.fast import FastParams, FastResult
 
-from ...fast_upload import FILENAME_PATTERN, MAX_UPLOAD_CHARS, ModelUpload, fast_file_job
+from ...fast_upload import FILENAME_PATTERN, MAX_UPLOAD_CHARS, ModelUpload, fast_file_job, guess_uploaded_leg
 from ...jobs import FastJobResult, client_key
-from ...tempdirs import temp_dir
 from ..events import LEGS, SessionClosed
 from ..session import Session
 
@@ -151,14 +150,9 @@ class RobotRow:
 
     def accept_file(self, name: str, content: bytes) -> bool:
         """Check an uploaded file and fill the leg fields with guesses; a refusal keeps the previous file."""
-        from decart_kin.fast.leg_guess import guess_leg
-
         try:
             text = check_file(name, content)
-            with temp_dir("upload") as tmp:
-                path = Path(tmp) / name
-                path.write_text(text, encoding="utf-8")
-                guess = guess_leg(path)
+            guess = guess_uploaded_leg(name, text)  # read in a capped process of its own, never here
         except FieldRefused as exc:
             self._refuse(exc)
             return False
