@@ -18,7 +18,7 @@ def add_design_arg(p: argparse.ArgumentParser) -> None:
 
 def design_of(args: argparse.Namespace) -> Design:
     """The design of ``--design FILE`` (checked as the API checks an upload), else the shipped one."""
-    from ..design_file import read_design_file
+    from ..design.file import read_design_file
 
     return read_design_file(args.design) if getattr(args, "design", None) else default_design()
 

@@ -80,7 +80,7 @@ def load_design_file(path: str, serial: bool = False) -> Design:
     A URDF or MJCF must be exactly the model of the design its ``decart-design`` comment records
     (:mod:`decart_kin.design_file`): an edited, hostile or oversized file is refused.
     """
-    from ..design_file import design_from_file_bytes, read_bounded
+    from ..design.file import design_from_file_bytes, read_bounded
 
     data = read_bounded(path)
     design = design_from_file_bytes(data, path)

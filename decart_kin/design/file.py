@@ -2,16 +2,16 @@
 
 :func:`read_design_file` is the one loader of every ``decart`` command's ``--design``. It refuses
 what is not a regular file (a directory, a FIFO that would block, a device), reads at most
-:data:`~decart_kin.design_rules.MAX_DESIGN_BYTES` (+1 to know it is larger), then:
+:data:`~decart_kin.design.MAX_DESIGN_BYTES` (+1 to know it is larger), then:
 
 * an XML file (after an optional BOM and whitespace it starts with ``<``) must be a model exported
   by decart: a ``<robot>`` URDF goes through
-  :func:`decart_kin.design_check.design_from_uploaded_urdf` (the API's check: the design comment is a
+  :func:`decart_kin.design.check.design_from_uploaded_urdf` (the API's check: the design comment is a
   checked design, and the file's links and joints are exactly that design's DecARt or DecARt-S
   URDF); a ``<mujoco>`` MJCF is compared the same way with that design's MJCF, numbers to the 6
   significant digits ``MjSpec.to_xml`` writes. A DTD, entities, or any edit of the body is refused.
 * anything else is a TOML design file: UTF-8 (a bad byte is named by line and column), then
-  :func:`decart_kin.design_check.loads_checked` (the API's ``PUT /api/design`` check).
+  :func:`decart_kin.design.check.loads_checked` (the API's ``PUT /api/design`` check).
 
 Every refusal is one :class:`~decart_kin.errors.InvalidDesign` naming the file.
 """
@@ -22,8 +22,9 @@ import os
 import stat
 from pathlib import Path
 
-from .design import MAX_DESIGN_BYTES, Design
-from .errors import InvalidDesign
+from ..errors import InvalidDesign
+from ._design import Design
+from ._rules import MAX_DESIGN_BYTES
 
 #: Relative difference of two numbers of an MJCF attribute that still counts as equal (``to_xml`` prints
 #: 6 significant digits, and the last one may differ between two builds of the same design).
@@ -108,8 +109,8 @@ def _xml_difference(a, b) -> str | None:
 
 
 def _design_of_mjcf(data: bytes, root, source: str) -> Design:
-    from .design.check import check_design
-    from .mjcf import design_from_mjcf, mjcf_bytes
+    from ..mjcf import design_from_mjcf, mjcf_bytes
+    from .check import check_design
 
     try:
         design = design_from_mjcf(data)
@@ -129,7 +130,7 @@ def _design_of_mjcf(data: bytes, root, source: str) -> Design:
 
 def design_from_file_bytes(data: bytes, source: str) -> Design:
     """The design of a design file's bytes (TOML, or a URDF/MJCF exported by decart), checked as the API does."""
-    from .design.check import design_from_uploaded_urdf, loads_checked
+    from .check import design_from_uploaded_urdf, loads_checked
 
     if data.lstrip(b"\xef\xbb\xbf \t\r\n").startswith(b"<"):
         root = _xml_root(data, source)
