@@ -8,8 +8,6 @@ from fastapi import Depends, Request
 
 from ..state import ExplorerState
 
-MAX_TEXT_BYTES = 1_000_000  #: largest design or URDF text accepted from a client [bytes]
-
 
 def get_state(request: Request) -> ExplorerState:
     """The explorer state of the app serving this request."""

@@ -10,7 +10,8 @@ from decart_kin.design import FIELDS, Design, dumps
 from decart_kin.design.check import check_design, loads_checked
 
 from ..files import file_name
-from .deps import MAX_TEXT_BYTES, State
+from ..limits import MAX_TEXT_BYTES
+from .deps import State
 from .errors import BadInput
 from .types import StrictFinite
 

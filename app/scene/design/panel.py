@@ -21,7 +21,7 @@ from decart_kin.design import FIELD_MAP, FIELDS, Design, default_design, dumps
 from decart_kin.design.check import design_from_uploaded_urdf, loads_checked
 from decart_kin.errors import InvalidDesign, UnreachableTarget
 
-from ...api.deps import MAX_TEXT_BYTES
+from ...limits import MAX_TEXT_BYTES
 from ..events import DesignChanged, FastUpdated
 from ..fast_text import summary_line
 from ..refusal import Refusal, explain, nearest_accepted
