@@ -10,7 +10,7 @@ import contextlib
 import io
 import logging
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import viser
 
@@ -52,25 +52,25 @@ class TabSnapshot:
         serial_shown, twin_frames: Teach's DecARt-S beside DecARt and its twin swing.
         design_values: every flat key of the tab's design. design_changes: designs set since it opened.
         refusals: design changes the Design tab refused. design_message: that tab's last message.
-        error: why this tab could not be read (its other fields are then empty); None when it could.
+        error: why this tab could not be read (its other fields keep their empty defaults); None when it could.
         lesson_step: the lesson step shown (0: none); labels: the texts of the 3D labels shown.
         camera: (position, look_at) [m] of the browser's camera as it last reported it (None: not known).
     """
 
     client_id: int
-    design_digest: str
-    pose: PoseUpdate | None
-    rods: RodState | None
-    fast: dict[LegName, FastResult | None]
-    fast_run_digest: str
-    replay_playing: bool
-    replay_frames: int
-    serial_shown: bool
-    twin_frames: int
-    design_values: dict[str, float]
-    design_changes: int
-    refusals: int
-    design_message: str
+    design_digest: str = ""
+    pose: PoseUpdate | None = None
+    rods: RodState | None = None
+    fast: dict[LegName, FastResult | None] = field(default_factory=dict)
+    fast_run_digest: str = ""
+    replay_playing: bool = False
+    replay_frames: int = 0
+    serial_shown: bool = False
+    twin_frames: int = 0
+    design_values: dict[str, float] = field(default_factory=dict)
+    design_changes: int = 0
+    refusals: int = 0
+    design_message: str = ""
     error: str | None = None
     lesson_step: int = 0
     labels: tuple[str, ...] = ()
@@ -175,11 +175,7 @@ class ExplorerScene:
                 out.append(self._snapshot(cid, tab))
             except Exception as exc:  # one broken tab is reported as such, never an error for everyone
                 log.exception("reading tab %s failed", cid)
-                out.append(TabSnapshot(client_id=cid, design_digest="", pose=None, rods=None, fast={},
-                                       fast_run_digest="", replay_playing=False, replay_frames=0,
-                                       serial_shown=False, twin_frames=0, design_values={}, design_changes=0,
-                                       refusals=0, design_message="",
-                                       error=f"this tab could not be read: {type(exc).__name__}"))
+                out.append(TabSnapshot(client_id=cid, error=f"this tab could not be read: {type(exc).__name__}"))
         return out
 
     @staticmethod
