@@ -1,6 +1,6 @@
 """Targets of the IK solvers of both legs: batch input checks and the unreachable-target messages, written once.
 
-Both :mod:`decart_kin.kinematics` (DecARt) and :mod:`decart_kin.serial_kinematics`
+Both :mod:`decart_kin.kinematics` (DecARt) and :mod:`decart_kin.serial._kinematics`
 (DecARt-S) check targets and word their :class:`~decart_kin.errors.UnreachableTarget`
 errors through these functions, so the two legs say the same thing the same way.
 """

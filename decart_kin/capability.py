@@ -2,7 +2,7 @@
 
 For one pose of DecARt (its six actuated joints, :data:`~decart_kin.conventions.ACTUATED_JOINTS`;
 the knee joints mimic ``leg_length``) or of DecARt-S (its serial joints,
-:data:`~decart_kin.serial.SERIAL_ACTUATED_JOINTS`), with ``J`` the (3, 6) Jacobian of the
+:data:`~decart_kin.conventions.SERIAL_ACTUATED_JOINTS`), with ``J`` the (3, 6) Jacobian of the
 foot point's position with respect to those joints (Pinocchio's frame Jacobian on the
 generated URDF, built with ``mimic=True`` for DecARt, in the ``hip_mount`` frame):
 

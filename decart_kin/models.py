@@ -127,7 +127,7 @@ def pinocchio_sole_pose(design: Design, q: ArrayLike) -> tuple[np.ndarray, np.nd
 
 @functools.lru_cache(maxsize=32)
 def serial_urdf(design: Design) -> yourdfpy.URDF:
-    """The DecARt-S twin of ``design`` (:func:`~decart_kin.serial_convert.to_serial` of its URDF), cached.
+    """The DecARt-S twin of ``design`` (:func:`~decart_kin.urdf.to_serial` of its URDF), cached.
 
     Shared between callers: do not modify it.
     """

@@ -2,7 +2,7 @@
 
 A regular grid of sole positions (spacing ``step_m``) around the hip is handed to the
 closed-form IK of the leg (:func:`decart_kin.kinematics.inverse_kinematics` for DecARt,
-:func:`decart_kin.serial_kinematics.serial_ik_reachable` for DecARt-S) with one foot
+:func:`decart_kin.serial.serial_ik_reachable` for DecARt-S) with one foot
 orientation for all (default: flat, facing forward). A node is reachable when the IK
 finds joint angles inside every joint range, the ankle roll and pitch included (the
 orientation must be held by the ankle), and, for DecARt with a rod linkage, inside the

@@ -45,7 +45,7 @@ def twin_swing(design: Design, duration_s: float = 1.0, samples: int = 61, tilt_
                length_factor: float = 0.98) -> TwinSwing:
     """The FAST swing (DECART.md §6) of the ankle, foot flat, as joint trajectories of DecARt and DecARt-S.
 
-    The ankle moves on the OCS2-style cubic swing (:class:`decart_kin.fast.swing.CubicSwing`) from the leg
+    The ankle moves on the OCS2-style cubic swing (:class:`decart_kin.fast.CubicSwing`) from the leg
     tilted ``tilt_deg`` [deg] back to ``tilt_deg`` forward at ``length_factor`` of the stretched
     hip-to-ankle distance, apex at mid-swing from the tilt; the sole stays flat below the ankle. Both legs
     reach the same sole targets (DecARt by :func:`decart_kin.kinematics.inverse_kinematics`, DecARt-S by

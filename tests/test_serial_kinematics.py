@@ -1,4 +1,4 @@
-"""DecARt-S closed-form IK/FK against Pinocchio FK on the serial URDF (decart_kin.serial.serial_urdf_bytes)."""
+"""DecARt-S closed-form IK/FK against Pinocchio FK on the serial URDF (decart_kin.models.serial_urdf_bytes)."""
 
 from __future__ import annotations
 

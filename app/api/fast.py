@@ -1,7 +1,7 @@
 """``POST /api/fast`` starts a FAST run (a job); ``GET /api/fast/{id}`` polls it; ``DELETE`` cancels it.
 
 Each job runs in a worker process of its own (:mod:`app.jobs`). Parameters whose work bound exceeds
-:data:`decart_kin.fast.params.MAX_WORK_STEPS` steps or :data:`~decart_kin.fast.params.MAX_WORK_BYTES` are
+:data:`decart_kin.fast._params.MAX_WORK_STEPS` steps or :data:`~decart_kin.fast._params.MAX_WORK_BYTES` are
 refused with 422 naming the bound; a full queue or a client with too many jobs gets 429.
 """
 

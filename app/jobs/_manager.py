@@ -1,8 +1,8 @@
 """Background jobs (FAST runs) in a pool of killable worker processes, with limits, progress and cancellation.
 
 Shared by the REST API and every browser tab, so all access goes through one lock. A job's function is
-a picklable callable ``fn(progress, cancel)`` (e.g. :class:`~app.fast_jobs.FastJob`). It runs in one of
-``workers`` worker processes (:mod:`app.job_worker`): started from a fork server that has the library
+a picklable callable ``fn(progress, cancel)`` (e.g. :class:`~app.jobs.FastJob`). It runs in one of
+``workers`` worker processes (:mod:`app.jobs._worker`): started from a fork server that has the library
 imported, kept between jobs (so a job pays neither a process start nor imports) and fed by one thread per
 slot, which relays ``progress(fraction, message)`` and the result. Nothing a job does reaches the server's
 process: cancel SIGKILLs the job's worker (it answers at once, the job reads ``cancelled`` from then on and

@@ -113,7 +113,7 @@ class AnimationStopped(Event):
 
 @dataclass(frozen=True)
 class LessonFocus(Event):
-    """A lesson step stresses these parts (``app.scene.lesson_steps.Part`` names); empty: no step is shown."""
+    """A lesson step stresses these parts (``app.scene.teach.steps.Part`` names); empty: no step is shown."""
 
     parts: tuple[str, ...]
 

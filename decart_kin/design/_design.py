@@ -1,8 +1,8 @@
 """The parametric DecARt leg: a frozen, validated design built from its plain (TOML) structure.
 
 The parameters, their units and ranges are the schema's
-(:mod:`decart_kin.design_schema`); the TOML text is read and written by
-:mod:`decart_kin.design_toml`. Loading collects every problem of a file and
+(:mod:`decart_kin.design._schema`); the TOML text is read and written by
+:mod:`decart_kin.design._toml`. Loading collects every problem of a file and
 raises one :class:`~decart_kin.errors.InvalidDesign` that names them all.
 """
 

@@ -1,8 +1,8 @@
 """Rules for what a design may hold beyond its numbers: a safe name and TOML-writable extra sections.
 
 Pure functions on values (no design object, no I/O), so every module that must refuse such a
-design can use them: :mod:`decart_kin.design_check` (before a server stores a design) and
-:mod:`decart_kin.serial_convert` (a URDF's design comment).
+design can use them: :mod:`decart_kin.design.check` (before a server stores a design) and
+:mod:`decart_kin.urdf._serial` (a URDF's design comment).
 """
 
 from __future__ import annotations

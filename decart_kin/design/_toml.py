@@ -22,7 +22,7 @@ KNOWN_SECTIONS = ("schema", "name", "geometry", "masses", "joints", "motors", "r
 def parse_toml(text: str, source: str = "design") -> dict[str, Any]:
     """The plain structure of a design's TOML text; raises InvalidDesign when it is not valid TOML.
 
-    Arrays and inline tables nested deeper than :data:`~decart_kin.toml_depth.MAX_TOML_NESTING` are
+    Arrays and inline tables nested deeper than :data:`~decart_kin.design.MAX_TOML_NESTING` are
     refused by a linear pre-scan before the (recursive) parser sees the text; a RecursionError the
     parser still hits is refused the same way.
     """

@@ -18,7 +18,7 @@ import re
 from dataclasses import dataclass
 
 #: The deepest nesting of arrays and inline tables a design file may have (its extra sections may nest
-#: at most 8 levels, :data:`decart_kin.design_rules.MAX_EXTRA_DEPTH`; tomllib recurses ~3 frames a level).
+#: at most 8 levels, :data:`decart_kin.design.MAX_EXTRA_DEPTH`; tomllib recurses ~3 frames a level).
 MAX_TOML_NESTING = 64
 
 _SPECIAL = re.compile(r"[\"'#\[\]{}\n\\]")  # one character class: linear, no backtracking

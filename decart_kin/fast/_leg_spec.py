@@ -1,6 +1,6 @@
 """The leg FAST works on: ``LegSpec`` (model, foot frame, hip-pitch and knee joints), its actuator limits and loops.
 
-The loaders that build one live in :mod:`decart_kin.fast.leg` (URDF, design) and
+The loaders that build one live in :mod:`decart_kin.fast._leg` (URDF, design) and
 :mod:`decart_kin.fast.mjcf_leg` (MJCF); both import this module, not each other.
 """
 

@@ -78,7 +78,7 @@ class TrialResult:
         peak_torque_nm, peak_speed_radps: largest |τ| and |v| of each joint (joint name -> value).
         t_s, v_ref_mps, v_mps: foot speed profile |v_ref| and |v_foot| sampled every profile_dt_s.
         q_rad: the joint vector (model q order, :attr:`LegSpec.joint_names`) [rad] at each ``t_s``
-            (not in :meth:`to_dict`: :class:`~decart_kin.fast.search.FastResult` exports the FAST trial's).
+            (not in :meth:`to_dict`: :class:`~decart_kin.fast.FastResult` exports the FAST trial's).
         tau_nm, qd_radps: each joint's applied torque [N·m] and speed [rad/s] (velocity order) at each
             ``t_s``; v_err_mps: |v_foot - v_ref| [m/s] at each ``t_s`` (not in :meth:`to_dict`; for the
             limit chart, :func:`decart_kin.fast.plot.limit_chart`).

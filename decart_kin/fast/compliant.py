@@ -39,7 +39,7 @@ from .loops import gauss_newton_closure, passive_v
 class MotorSideQP:
     """The rigid twin's QP fed the motor-side state of the compliant leg (see the module docstring).
 
-    Exposes what :class:`~decart_kin.fast.simulate.TrialRunner` reads of a controller (limits,
+    Exposes what :class:`~decart_kin.fast.TrialRunner` reads of a controller (limits,
     ``kinematics`` of the true foot, ``build``, ``solve``) in the compliant leg's coordinates.
     """
 

@@ -8,7 +8,7 @@ Equations of motion with the loop constraints (``J_c``, ``γ_c`` of :mod:`~decar
 (taken implicitly, at the end of each step: :meth:`LoopTaskSpaceQP.dynamics`).
 
 **Controller** (one QP per step; decision variables ``x = (a, λ)``): the cost is the plain controller's
-(foot task, posture regularisation; :mod:`~decart_kin.fast.controller`) plus ``w_λ |λ|²``
+(foot task, posture regularisation; :mod:`~decart_kin.fast._controller`) plus ``w_λ |λ|²``
 (``w_λ = 1e-12``, only to make the QP strictly convex), subject to
 
 * loop rows, Baumgarte-stabilised: ``J_c a + γ_c = -K_p e - K_d ė`` (``e`` the loop residual, ``ė = J_c v``,
@@ -278,7 +278,7 @@ class LoopTrialRunner(TrialRunner):
         return q, v
 
     def run(self, duration_s: float, cancel: Cancel = None) -> TrialResult:
-        """Simulate and judge one swing (see :class:`~decart_kin.fast.simulate.TrialRunner`)."""
+        """Simulate and judge one swing (see :class:`~decart_kin.fast.TrialRunner`)."""
         self.loop_residual = loop_residual(self.leg, self._data, self.geometry.q_start) if self.leg.loops else 0.0
         self.diverged = False
         # a fresh proxsuite start per trial: its warm start must not carry one trial's history into the

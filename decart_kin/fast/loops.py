@@ -1,6 +1,6 @@
 """Closed kinematic loops of a leg: residual, Jacobian and drift of the loop constraints, and pose closure.
 
-A loop constraint (:class:`~decart_kin.fast.leg.LoopConstraint`, an MJCF ``<equality><connect>``) asks
+A loop constraint (:class:`~decart_kin.fast.LoopConstraint`, an MJCF ``<equality><connect>``) asks
 the origins of two frames, one on each side of the loop, to coincide: the residual is
 ``e = p_a - p_b`` (3,) in the world. Its velocity is ``ė = J_c v`` with ``J_c = J_a - J_b`` (linear
 LOCAL_WORLD_ALIGNED frame Jacobians) and its acceleration ``ë = J_c a + γ_c`` with ``γ_c`` the

@@ -20,7 +20,7 @@
 * **Neutral pose**: the file's pose (``qpos0``); a free 1-DoF joint outside its range there takes its
   value from the first keyframe that has it in range (else the nearest range end). Cassie's foot and
   foot crank sit at 0 in ``qpos0``, outside their [-140°, -30°] range; the foot takes −1.597 rad
-  from keyframe ``home``. The loops are then closed by the passive joints (:mod:`~decart_kin.fast.geometry`).
+  from keyframe ``home``. The loops are then closed by the passive joints (:mod:`~decart_kin.fast._geometry`).
 """
 
 from __future__ import annotations

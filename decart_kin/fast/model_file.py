@@ -114,7 +114,7 @@ def check_urdf_inertials(data: bytes, source: str) -> None:
 
     urdfdom drops an inertia it cannot parse (NaN, inf) with a printed warning and loads zeros, so
     the file is checked here first. A link without ``<inertial>``, or with mass 0 and a zero inertia (how
-    ``decart`` writes its frame links, as :mod:`decart_kin.urdf_safe` accepts), is a massless frame link.
+    ``decart`` writes its frame links, as :mod:`decart_kin.urdf._safe` accepts), is a massless frame link.
     The file has no DTD or entities (:func:`read_model_file` refused them).
     """
     import xml.etree.ElementTree as ET

@@ -4,7 +4,7 @@ Per control step it evaluates the spline at one time, calls Pinocchio's convenie
 (``computeFrameJacobian`` redoes the kinematics, ``updateFramePlacements`` all frames), builds the QP
 from scratch in a *new* proxsuite object (no warm start, no unconstrained shortcut), and the simulator
 evaluates M and h again with its own Data and integrates with ``pinocchio.integrate``. No early stop.
-It must give the same verdicts as :class:`~decart_kin.fast.simulate.TrialRunner` (bench/fast_bench.py checks).
+It must give the same verdicts as :class:`~decart_kin.fast.TrialRunner` (bench/fast_bench.py checks).
 """
 
 from __future__ import annotations

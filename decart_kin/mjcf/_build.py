@@ -6,7 +6,7 @@ from like the URDF does: the design TOML is the XML comment at the top of the fi
 (``decart-design``), so :func:`design_from_mjcf` reads it back.
 
 Structure (``docs/mjcf.md``): the URDF's links with their masses and inertias
-(:mod:`decart_kin.mjcf.tree`), the closed chains of DecARt (:mod:`decart_kin.mjcf.linkage`),
+(:mod:`decart_kin.mjcf._tree`), the closed chains of DecARt (:mod:`decart_kin.mjcf._linkage`),
 one ``<motor>`` per motor with the design's effort as its force range (and control
 range), and each motor's velocity limit as a ``<numeric>`` named like the design key
 (``leg_pitch_motor.velocity``) [rad/s].

@@ -110,7 +110,7 @@ def add_tree(spec: mujoco.MjSpec, robot: yourdfpy.Robot) -> Tree:
     """Add the links and joints of ``robot`` under the world body of ``spec`` (the root link fixed to the world).
 
     Mimic joints become plain hinges: closing them is the caller's business (a URDF
-    ``<mimic>`` has no MJCF element; see :mod:`decart_kin.mjcf.linkage`).
+    ``<mimic>`` has no MJCF element; see :mod:`decart_kin.mjcf._linkage`).
     """
     links = {link.name: link for link in robot.links}
     children: dict[str, list[yourdfpy.Joint]] = {}

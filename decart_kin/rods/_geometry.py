@@ -1,6 +1,6 @@
 """The core geometry of one linkage: the closed-form pushrod loop, lever angles and pair angles (plain numpy).
 
-Functions here take broadcast arrays and do no range checks (see :mod:`decart_kin.rods.inputs`).
+Functions here take broadcast arrays and do no range checks (see :mod:`decart_kin.rods._inputs`).
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
-"""DecARt-S's closed-form IK for one target, in plain floats: the batch method of :mod:`decart_kin.serial_kinematics`.
+"""DecARt-S's closed-form IK for one target, in plain floats: the batch method of :mod:`decart_kin.serial._kinematics`.
 
 The explorer poses DecARt-S beside DecARt at every pose update, one target at a time; there
 the batch code's ~80 numpy calls on 3-vectors cost ~0.3 ms, most of it call overhead. This
 is the same method step by step (see the module docstring of
-:mod:`decart_kin.serial_kinematics`) on tuples, ~10x cheaper. ``tests/test_serial_ik_one.py``
+:mod:`decart_kin.serial._kinematics`) on tuples, ~10x cheaper. ``tests/test_serial_ik_one.py``
 holds it to the batch code on 20,000 random targets (angles to 1e-12 rad, the same
 reachability and reasons) and both to the forward kinematics.
 """
@@ -21,7 +21,7 @@ Mat = tuple[Vec, Vec, Vec]  #: rows
 
 
 class Geometry(Protocol):
-    """What the solver reads of :class:`~decart_kin.serial_kinematics.SerialGeometry`."""
+    """What the solver reads of :class:`~decart_kin.serial.SerialGeometry`."""
 
     @property
     def upper_m(self) -> np.ndarray:

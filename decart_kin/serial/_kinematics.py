@@ -310,7 +310,7 @@ def serial_ik(design: Design, position_m: ArrayLike, rpy_rad: ArrayLike | None =
 def serial_ik_one(design: Design, position_m: ArrayLike, rpy_rad: ArrayLike | None = None) -> np.ndarray:
     """:func:`serial_ik` for one target, in plain floats: ~0.09 ms instead of ~0.3 ms (the explorer's pose path).
 
-    The same method (:mod:`decart_kin.serial_ik_one`); the angles agree with :func:`serial_ik`'s to
+    The same method (:mod:`decart_kin.serial._ik_scalar`); the angles agree with :func:`serial_ik`'s to
     1e-12 rad (not bit for bit: numpy's matrix products round differently), and an unreachable
     target raises the same error.
 

@@ -34,7 +34,7 @@ class PointTask:
     Attributes:
         index: position in the study. point_id: its id. changes: its changes to the base design.
         refs: indices of its warm-start neighbours (``left``, ``up``, ``diag``, ``left2``, ``up2``, ``diag2``;
-            -1 for none; see :meth:`decart_kin.study.space.Space.neighbours`).
+            -1 for none; see :meth:`decart_kin.study.Space.neighbours`).
     """
 
     index: int

@@ -345,7 +345,7 @@ def write_urdf(design: Design, path: str | Path) -> Path:
 def design_from_urdf(data: bytes | str | Path) -> Design:
     """Reload the design recorded in a URDF written by :func:`urdf_bytes` (bytes, text or a path).
 
-    Only the design comment is read; :func:`decart_kin.design_check.design_from_uploaded_urdf` also
+    Only the design comment is read; :func:`decart_kin.design.check.design_from_uploaded_urdf` also
     refuses a file whose body differs from the URDF of the design it records.
     """
     if isinstance(data, Path):

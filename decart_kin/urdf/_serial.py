@@ -33,7 +33,7 @@ Every other joint (``hip_yaw``, ``hip_roll``, ``leg_pitch``, ``ankle_roll``,
 ``ankle_pitch``) and frame (``hip_pitch_axis``, ``ankle``, ``sole``) keeps its
 name; no ``<mimic>`` is left.
 
-Input URDFs are untrusted: :func:`~decart_kin.urdf_safe.parse_urdf` parses them with entity
+Input URDFs are untrusted: :func:`~decart_kin.urdf.parse_urdf` parses them with entity
 resolution, DTD loading and network access off, refuses entity references,
 and never loads meshes.
 """
@@ -206,7 +206,7 @@ def to_serial(urdf: yourdfpy.URDF) -> yourdfpy.URDF:
 
     Raises:
         InvalidInput: the URDF's content is unusable (a joint loop, NaN/inf or non-positive masses,
-            duplicate names...; :func:`~decart_kin.urdf_safe.validate_urdf_model`), every problem named.
+            duplicate names...; :func:`~decart_kin.urdf.validate_urdf_model`), every problem named.
         NotADecartLeg: naming every joint, link or property a DecARt-like leg needs and this one lacks.
     """
     validate_urdf_model(urdf, f"URDF {urdf.robot.name!r}")

@@ -196,7 +196,7 @@ class DesignPanel:
     def load_file(self, name: str, data: bytes) -> bool:
         """Load an uploaded design file (TOML or exported URDF) into this tab; False (and why) if refused.
 
-        The design is checked completely (:func:`decart_kin.design_check.check_design`; a URDF's body must
+        The design is checked completely (:func:`decart_kin.design.check.check_design`; a URDF's body must
         be the URDF of the design its comment records) before it replaces the tab's design, so a file the
         server could not store never reaches the tab's live FAST.
         """

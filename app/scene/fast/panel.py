@@ -1,11 +1,11 @@
 """FAST tab: run the swing metric for DecARt and DecARt-S on this tab's design, live after design changes.
 
-The runs are :class:`~app.scene.fast_runs.FastRuns`, the replay on the leg is
-:class:`~app.scene.fast_replay.FastReplay`, the text and chart data come from
-:mod:`app.scene.fast_format`; this module is the GUI that draws their events. The folder "Why FAST stops here"
+The runs are :class:`~app.scene.fast.runs.FastRuns`, the replay on the leg is
+:class:`~app.scene.fast.replay.FastReplay`, the text and chart data come from
+:mod:`app.scene.fast_text`; this module is the GUI that draws their events. The folder "Why FAST stops here"
 shows, for the chosen leg, the fastest passing and the first failing trial: each
 joint's torque and speed against its limits and the foot velocity error against its
-bound (:mod:`app.scene.fast_chart`). The folder "Add a robot" (:mod:`app.scene.fast_robot`) measures an
+bound (:mod:`app.scene.fast.chart`). The folder "Add a robot" (:mod:`app.scene.fast.robot`) measures an
 uploaded URDF/MJCF leg and adds it as a column of the table and a choice of the chart.
 """
 

@@ -5,7 +5,7 @@ stay responsive), batch by batch; the ratio map (two keys) or the FAST lines (on
 as rows arrive. Capped at :data:`MAX_POINTS` points and one running study per tab; refusals name the
 cap. A results file of ``decart study`` can be loaded instead (checked by
 :func:`decart_kin.study.results_file.read_results`). The picture also stands in the 3D scene beside
-the leg (:mod:`app.scene.study_map`): clicking a point there loads that design into the tab (leg,
+the leg (:mod:`app.scene.study.map`): clicking a point there loads that design into the tab (leg,
 rods, FAST follow it), as does picking it by number; the picture marks the loaded point.
 """
 

@@ -1,6 +1,6 @@
 """The lesson as a handout (``docs/teach.md``): each step's text, what to watch, and its numbers for a design.
 
-Every number is computed here from the step's clip (:mod:`app.scene.lesson_clips`) for
+Every number is computed here from the step's clip (:mod:`app.scene.teach.clips`) for
 the design given (the default one for the committed handout); the explorer shows the
 same figures live.
 """

@@ -1,7 +1,7 @@
-"""The guided lesson in the Teach tab: numbered steps with Back/Next (content in :mod:`app.scene.lesson_steps`).
+"""The guided lesson in the Teach tab: numbered steps with Back/Next (content in :mod:`app.scene.teach.steps`).
 
 Each step sets the camera preset, shows DecARt and/or DecARt-S, highlights its parts,
-draws its small chart and plays its clip through the tab's :class:`~app.scene.timeline.Timeline`
+draws its small chart and plays its clip through the tab's :class:`~app.scene.teach.timeline.Timeline`
 (play/pause, scrubber, speed). A clip frame poses DecARt through the session (so every
 overlay that listens to poses redraws in the same batch) and DecARt-S through an
 :class:`~app.scene.events.AnimationFrame` event.
@@ -32,7 +32,7 @@ START_TEXT = (
 
 
 class LessonPanel:
-    """Back/Next through :data:`~app.scene.lesson_steps.STEPS`; ``step`` is 0 before the first."""
+    """Back/Next through :data:`~app.scene.teach.steps.STEPS`; ``step`` is 0 before the first."""
 
     def __init__(self, s: Session, scene: TeachScene):
         """Add the lesson's controls to the current GUI container of ``s``."""

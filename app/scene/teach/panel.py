@@ -1,12 +1,12 @@
 """The Teach tab: a guided lesson on why the leg is telescopic, a scene that names its parts, capability views.
 
-Folders: **Lesson** (:mod:`app.scene.lesson`, numbered steps with Back/Next, each with its
+Folders: **Lesson** (:mod:`app.scene.teach.lesson`, numbered steps with Back/Next, each with its
 camera, highlighted parts, animation and chart), **Scene** (labels, joint axes, geared
 knee and 4-bar, leg axis and ankle path, DecARt-S beside, camera presets, the legend),
 **Capability** (velocity ellipsoid, force polytope, reachable foot region of both legs)
 and **Try one motor** (free play: only the length motor, only the pitch motor, the same
 swing on both legs, with play/pause, scrubber and speed). Drawing lives in
-:class:`~app.scene.teach_scene.TeachScene`.
+:class:`~app.scene.teach.scene.TeachScene`.
 """
 
 from __future__ import annotations

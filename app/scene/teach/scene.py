@@ -1,10 +1,10 @@
 """Everything Teach draws in the 3D scene, kept in step with the session's pose, design and animation frames.
 
-On DecARt: the leg axis and ankle path (:mod:`~app.scene.axis_view`), the geared knee
-and the 4-bar (:mod:`~app.scene.knee_view`), part labels, motors by role and joint axes
-(:mod:`~app.scene.labels`, :mod:`~app.scene.parts_view`); DecARt-S beside it
-(:mod:`~app.scene.serial_view`); the capability views of both
-(:mod:`~app.scene.capability_view`). Every drawing is updated from the
+On DecARt: the leg axis and ankle path (:mod:`~app.scene.views.axis`), the geared knee
+and the 4-bar (:mod:`~app.scene.views.knee`), part labels, motors by role and joint axes
+(:mod:`~app.scene.views.labels`, :mod:`~app.scene.views.parts`); DecARt-S beside it
+(:mod:`~app.scene.views.serial`); the capability views of both
+(:mod:`~app.scene.views.capability`). Every drawing is updated from the
 :class:`~app.scene.events.PoseChanged` event of the pose it belongs to, synchronously,
 so inside an animation frame it joins that frame's atomic batch: nothing lags the leg.
 """

@@ -1,6 +1,6 @@
 """The guided lesson's content: seven steps, each a camera view, the parts it highlights, its animation and text.
 
-Plain data (no viser), read by the Teach tab (:mod:`app.scene.lesson`) and by
+Plain data (no viser), read by the Teach tab (:mod:`app.scene.teach.lesson`) and by
 ``docs/teach.md`` (``python -m app.scene.teach.handout`` writes the handout, with the
 numbers each step's animation shows computed for the default design).
 """

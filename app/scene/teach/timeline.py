@@ -1,6 +1,6 @@
 """Play/pause, a time scrubber and a speed for the session's one animation, and the caption that describes it.
 
-A :class:`Timeline` plays a :class:`~app.scene.lesson_clips.ClipData` through the
+A :class:`Timeline` plays a :class:`~app.scene.teach.clips.ClipData` through the
 session's animator (:meth:`app.scene.session.Session.animate`): each tick advances the
 playhead by the elapsed time times the speed (not at all while paused) and, when the
 sample to show changed, calls the ``draw(k)`` it was given, inside the session's

@@ -9,7 +9,7 @@ geometry, once per design (the labels then hang under their links: nothing is do
 1. the parts' points in the leg's root frame at one or more poses (forward kinematics of the
    URDF's joint frames, as the scene draws them);
 2. the views a person gets: the side, front and three-quarter presets with and without DecARt-S
-   beside, and the Study tab's side view (:mod:`app.scene.study_map`);
+   beside, and the Study tab's side view (:mod:`app.scene.study.map`);
 3. for each label in turn, candidate anchors around its part (rows one text height apart, to
    the right of the part with the text running right, or to its left with the text ending
    there), nearest first; the first whose text box keeps :data:`PAD` clear of every label

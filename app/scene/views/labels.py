@@ -6,8 +6,8 @@ the ankle path both lie on the hip link's -z axis (the ankle stays on the leg ax
 their labels are children of the hip link too.
 
 Each label names a point of its part, taken from the design (segment lengths, the
-motors' places of :func:`app.scene.parts_view.motor_spots`, the rods' motor axes); where
-its text stands is searched per design (:func:`app.scene.label_layout.place_labels`) so
+motors' places of :func:`app.scene.views.parts.motor_spots`, the rods' motor axes); where
+its text stands is searched per design (:func:`app.scene.views.label_layout.place_labels`) so
 no two texts meet in the side, front and three-quarter presets, with DecARt-S beside or
 not, nor in the Study tab's side view. A label standing off its part has a thin leader
 line back to it.
@@ -143,9 +143,9 @@ def serial_views(design: Design) -> tuple[LayoutView, ...]:
 
 def rod_stage_texts(design: Design, qs: Sequence[Sequence[float]],
                     poses: Sequence[dict[str, np.ndarray]]) -> tuple[FixedText, ...]:
-    """The rod stages' labels (:class:`app.scene.rods_overlay.RodsOverlay`) at each pose, as texts to keep clear of.
+    """The rod stages' labels (:class:`app.scene.rods.panel.RodsOverlay`) at each pose, as texts to keep clear of.
 
-    The overlay's own rule (:func:`app.scene.rods_overlay.stage_labels`); a pose the rods cannot take has none.
+    The overlay's own rule (:func:`app.scene.views.rod_marks.stage_labels`); a pose the rods cannot take has none.
     """
     per_key: dict[str, list[tuple[str, Vec]]] = {}
     q = np.asarray(qs, float)

@@ -1,7 +1,7 @@
 """One leg in a viser scene, drawn from its yourdfpy URDF with viser's public scene API, and posed cheaply.
 
 The leg is a root frame, one frame per URDF joint (named like
-:func:`~app.scene.urdf_scene.node_path`: child links nest under their parents) and
+:func:`~app.scene.views.urdf_scene.node_path`: child links nest under their parents) and
 the link meshes under their link's frame. A pose change only turns the moving
 joints' frames about their fixed axes, so :meth:`LegView.set_joints` sends one
 orientation per moving joint: ``R_origin · exp(axis · angle)`` (mimic joints
@@ -93,7 +93,7 @@ class LegView:
         color: RGB | None = None,
         opacity: float | None = None,
     ):
-        """Draw ``urdf`` (a scene-graph URDF, see :mod:`app.scene.urdf_scene`) under ``root`` at ``position`` [m].
+        """Draw ``urdf`` (a scene-graph URDF, see :mod:`app.scene.views.urdf_scene`) under ``root`` at ``position`` [m].
 
         ``color``/``opacity`` draw every mesh in one colour (a ghost); by default meshes keep the URDF's colours.
         """

@@ -3,7 +3,7 @@
 Motor roles: *swing* (the leg-pitch motor), *length* (DecARt's leg-length motor; on
 DecARt-S the same motor drives the knee), *ankle* (the two ankle motors, above the knee)
 and *hip* (yaw and roll). Each motor is drawn as a coloured cylinder slightly larger
-than the URDF's dark one, at the URDF's motor positions (``decart_kin.urdf_build``) and,
+than the URDF's dark one, at the URDF's motor positions (``decart_kin.urdf._build``) and,
 for the ankle motors, at the rod linkage's motor axes (``[rods]`` of the design), just
 outside the hip housing.
 """

@@ -2,7 +2,7 @@
 
 DecARt-S stands at :func:`app.scene.camera.serial_offset` of the current camera preset
 (same depth as DecARt, same scale). It follows DecARt's sole by its own closed-form IK
-(:func:`decart_kin.serial_kinematics.serial_ik_one`, one target in plain floats) unless an
+(:func:`decart_kin.serial.serial_ik_one`, one target in plain floats) unless an
 animation drives it with its own joints. Its labels, motor colours and knee path hang under its own nodes, so they
 move with it.
 """
