@@ -67,10 +67,10 @@ class SceneOut(BaseModel):
 
 
 def _broken(client_id: int, error: str) -> TabOut:
-    return TabOut(client_id=client_id, design_digest="", q=None, reached=None, requested=None, reachable=None,
-                  message="", rods=None, fast={}, fast_replay=ReplayOut(playing=False, frames=0),
-                  teach=TeachOut(serial_shown=False, twin_frames=0), clamped=[], design_values={},
-                  design_changes=0, refusals=0, design_message="", error=error)
+    """A tab that could not be read or described: its error, every other field empty (the snapshot's defaults)."""
+    from ..scene.server import TabSnapshot
+
+    return _tab_out(TabSnapshot(client_id=client_id, error=error))
 
 
 def _tab_out(t: TabSnapshot) -> TabOut:
@@ -97,7 +97,7 @@ def _tab_out(t: TabSnapshot) -> TabOut:
         design_changes=t.design_changes,
         refusals=t.refusals,
         design_message=t.design_message,
-        error=None,
+        error=t.error,
         camera=None if t.camera is None else {"position": list(t.camera[0]), "look_at": list(t.camera[1])},
     )
 
