@@ -9,6 +9,7 @@ from fastapi import APIRouter
 from pydantic import BaseModel, ConfigDict, Field
 
 from decart_kin.conventions import ACTUATED_JOINTS, SOLE_FRAME
+from decart_kin.design import Design
 from decart_kin.kinematics import forward_kinematics, inverse_kinematics, joint_dict
 
 from .deps import State
@@ -70,7 +71,7 @@ class FKResponse(BaseModel):
     joints: dict[str, float]
 
 
-def _pose(design, q) -> Pose:
+def _pose(design: Design, q: np.ndarray) -> Pose:
     fk = forward_kinematics(design, q)
     return Pose(
         frame=SOLE_FRAME,
