@@ -16,7 +16,7 @@ from pydantic import BaseModel, ConfigDict, Field, StrictBool
 from decart_kin.jsonable import jsonable
 
 from ..fast_upload import ModelUpload, fast_file_job
-from ..jobs import FastJobResult, Status, client_key, fast_job, fast_params
+from ..jobs import FastJobResult, JobSnapshot, Status, client_key, fast_job, fast_params
 from ..state import ExplorerState
 from .deps import State, get_state
 from .errors import BadInput
@@ -51,15 +51,15 @@ class JobOut(BaseModel):
     elapsed_s: float
 
 
-def job_out(snap: dict[str, Any]) -> JobOut:
+def job_out(snap: JobSnapshot) -> JobOut:
     """The JSON of a job snapshot (a FAST result becomes its ``to_dict()`` here, at the edge)."""
     result = snap["result"]
     if isinstance(result, FastJobResult):
         snap = snap | {"result": jsonable(result.to_dict())}
-    return JobOut(**snap)
+    return JobOut.model_validate(snap)  # timing is the scene's, not in the API's job
 
 
-def _job(state: ExplorerState, job_id: str) -> dict[str, Any]:
+def _job(state: ExplorerState, job_id: str) -> JobSnapshot:
     snap = state.jobs.get(job_id)
     if snap is None:
         raise BadInput(

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from ._fast import FastJob, FastJobResult, design_fields, design_from_fields, fast_job, fast_params
 from ._manager import JobManager
-from ._types import FINISHED, Job, JobFn, JobLimits, JobRefused, Progress, Status, client_key
+from ._types import FINISHED, Job, JobFn, JobLimits, JobRefused, JobSnapshot, Progress, Status, client_key
 
 __all__ = [
     "FINISHED",
@@ -20,6 +20,7 @@ __all__ = [
     "JobLimits",
     "JobManager",
     "JobRefused",
+    "JobSnapshot",
     "Progress",
     "Status",
     "client_key",

@@ -32,7 +32,7 @@ from typing import Any
 
 from . import _worker as job_worker
 from ._fast import FastJob, FastJobResult, fast_job, fast_params
-from ._types import FINISHED, Job, JobFn, JobLimits, JobRefused, Status, client_key
+from ._types import FINISHED, Job, JobFn, JobLimits, JobRefused, JobSnapshot, Status, client_key
 
 log = logging.getLogger("decart.jobs")
 
@@ -61,8 +61,8 @@ class JobManager:
         self._closed = False
         self._warm = False  #: keep a started worker in every slot (after prestart() or the first job)
         self._seq = itertools.count()
-        self._listeners: dict[str, list[Callable[[dict], None]]] = {}
-        self._notices: queue.SimpleQueue[tuple[list[Callable[[dict], None]], dict[str, Any]] | None] = \
+        self._listeners: dict[str, list[Callable[[JobSnapshot], None]]] = {}
+        self._notices: queue.SimpleQueue[tuple[list[Callable[[JobSnapshot], None]], JobSnapshot] | None] = \
             queue.SimpleQueue()  #: cancel's listener calls, made by a thread of their own (cancel never waits)
         self._slots = [_Slot(k) for k in range(max(1, self.limits.workers))]
         self._threads = [threading.Thread(target=self._serve, args=(slot,), name=f"decart-jobs-{slot.index}",
@@ -89,7 +89,7 @@ class JobManager:
             return [s.worker.pid for s in self._slots if s.worker is not None and not s.worker.killed]
 
     # -- submitting ---------------------------------------------------------------------------------
-    def submit(self, kind: str, label: str, fn: JobFn, on_change: Callable[[dict], None] | None = None,
+    def submit(self, kind: str, label: str, fn: JobFn, on_change: Callable[[JobSnapshot], None] | None = None,
                client: str = "api") -> str:
         """Queue ``fn``; returns the job id. Raises :class:`JobRefused` when a cap is reached."""
         lim = self.limits
@@ -301,7 +301,7 @@ class JobManager:
         self._call(listeners, snap)
 
     @staticmethod
-    def _call(listeners: list[Callable[[dict], None]], snap: dict[str, Any]) -> None:
+    def _call(listeners: list[Callable[[JobSnapshot], None]], snap: JobSnapshot) -> None:
         for cb in listeners:
             try:
                 cb(snap)
@@ -309,7 +309,7 @@ class JobManager:
                 log.debug("a job listener failed", exc_info=True)
 
     # -- reading and cancelling ---------------------------------------------------------------------
-    def get(self, job_id: str) -> dict[str, Any] | None:
+    def get(self, job_id: str) -> JobSnapshot | None:
         """A snapshot of the job, or None when it is unknown (or pruned)."""
         with self._lock:
             job = self._jobs.get(job_id)
@@ -323,7 +323,7 @@ class JobManager:
                 out[j.status] += 1
             return out
 
-    def cancel(self, job_id: str) -> dict[str, Any] | None:
+    def cancel(self, job_id: str) -> JobSnapshot | None:
         """Cancel a job: it reads ``cancelled`` at once; a running job's worker is SIGKILLed. None when unknown.
 
         Answers without waiting for anything (safe on an event loop): the killed process's memory is freed
@@ -351,7 +351,7 @@ class JobManager:
             self._notices.put((listeners, snap))
         return snap
 
-    def wait(self, job_id: str, timeout_s: float = 60.0) -> dict[str, Any] | None:
+    def wait(self, job_id: str, timeout_s: float = 60.0) -> JobSnapshot | None:
         """Block until the job finishes (for tests and scripts)."""
         deadline = time.time() + timeout_s
         while time.time() < deadline:

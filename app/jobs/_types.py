@@ -10,7 +10,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, Literal, TypedDict
 
 from decart_kin.errors import DecartError
 
@@ -75,7 +75,7 @@ class Job:
     #: ``time.monotonic()`` stamps: submitted, sent to a worker, started and ended there, outcome received
     stamps: dict[str, float] = field(default_factory=dict, repr=False)
 
-    def snapshot(self) -> dict[str, Any]:
+    def snapshot(self) -> JobSnapshot:
         """The job's public fields (no worker, no function), with ``timing``: where its time went [s]."""
         return {
             "id": self.id,
@@ -109,6 +109,21 @@ class Job:
     def finished(self) -> bool:
         """Whether the job is done, failed or cancelled (its status never changes again)."""
         return self.status in FINISHED
+
+
+class JobSnapshot(TypedDict):
+    """What :meth:`Job.snapshot` reports of a job (the API's ``JobOut`` and every tab's listener read it)."""
+
+    id: str
+    kind: str
+    label: str
+    status: Status
+    progress: float
+    message: str
+    result: Any
+    error: str | None
+    elapsed_s: float
+    timing: dict[str, float]
 
 
 def client_key(kind: Literal["tab", "addr"], value: object) -> str:
