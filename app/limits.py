@@ -1,4 +1,4 @@
-"""The app's size limits, read by the API and the GUI alike, and the request body limit: an ASGI middleware (413).
+"""Request body size limit: an ASGI middleware answering 413 (the limit named in the JSON body).
 
 The body is read up to the limit before the app sees it (a declared ``Content-Length`` above the limit is
 refused without reading); a chunked body that grows past the limit is refused as soon as it does. Bodies
@@ -9,13 +9,8 @@ from __future__ import annotations
 
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from decart_kin.design import MAX_DESIGN_BYTES
-
 from .api.errors import SafeJSONResponse, error_body
 
-#: Largest design or URDF text accepted from a client [bytes], by the API and the Design tab: the
-#: library's own bound on design text (:data:`decart_kin.design.MAX_DESIGN_BYTES`, 1 MB).
-MAX_TEXT_BYTES = MAX_DESIGN_BYTES
 #: Largest request body accepted [bytes]: a 1 MB design file plus its JSON escaping.
 MAX_BODY_BYTES = 2_000_000
 

@@ -6,11 +6,10 @@ from fastapi import APIRouter
 from fastapi.responses import Response
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from decart_kin.design import FIELDS, Design, dumps
+from decart_kin.design import FIELDS, MAX_DESIGN_BYTES, Design, dumps
 from decart_kin.design.check import check_design, loads_checked
 
 from ..files import file_name
-from ..limits import MAX_TEXT_BYTES
 from .deps import State
 from .errors import BadInput
 from .types import StrictFinite
@@ -42,7 +41,7 @@ class DesignUpdate(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
     values: dict[str, StrictFinite] | None = Field(None, examples=[{"thigh_length": 0.3}])
-    toml: str | None = Field(None, max_length=MAX_TEXT_BYTES, description="a complete design file (TOML)")
+    toml: str | None = Field(None, max_length=MAX_DESIGN_BYTES, description="a complete design file (TOML)")
 
     @model_validator(mode="after")
     def _one_of(self) -> DesignUpdate:
@@ -65,9 +64,9 @@ def design_out(design: Design) -> DesignOut:
 def posted_design(base: Design, update: DesignUpdate) -> Design:
     """The design an update describes, validated (not stored)."""
     if update.toml is not None:
-        if len(update.toml.encode("utf-8", "surrogatepass")) > MAX_TEXT_BYTES:
-            raise BadInput("toml", f"the design file is larger than {MAX_TEXT_BYTES} bytes", status_code=413,
-                           limit=MAX_TEXT_BYTES)
+        if len(update.toml.encode("utf-8", "surrogatepass")) > MAX_DESIGN_BYTES:
+            raise BadInput("toml", f"the design file is larger than {MAX_DESIGN_BYTES} bytes", status_code=413,
+                           limit=MAX_DESIGN_BYTES)
         return loads_checked(update.toml, source="posted design")
     new = base.with_values(update.values or {})
     check_design(new, source="posted design")
@@ -84,9 +83,9 @@ def get_design(state: State) -> DesignOut:
 def put_design(update: DesignUpdate, state: State) -> DesignOut:
     """Change the current design. 422 listing every bad field with its valid range; the old design stays."""
     if update.toml is not None:
-        if len(update.toml.encode("utf-8", "surrogatepass")) > MAX_TEXT_BYTES:
-            raise BadInput("toml", f"the design file is larger than {MAX_TEXT_BYTES} bytes", status_code=413,
-                           limit=MAX_TEXT_BYTES)
+        if len(update.toml.encode("utf-8", "surrogatepass")) > MAX_DESIGN_BYTES:
+            raise BadInput("toml", f"the design file is larger than {MAX_DESIGN_BYTES} bytes", status_code=413,
+                           limit=MAX_DESIGN_BYTES)
         return design_out(state.replace_from_text(update.toml))
     return design_out(state.update_values(update.values or {}))
 

@@ -17,11 +17,10 @@ from typing import Any
 
 import viser
 
-from decart_kin.design import FIELD_MAP, FIELDS, Design, default_design, dumps
+from decart_kin.design import FIELD_MAP, FIELDS, MAX_DESIGN_BYTES, Design, default_design, dumps
 from decart_kin.design.check import design_from_uploaded_urdf, loads_checked
 from decart_kin.errors import InvalidDesign, UnreachableTarget
 
-from ...limits import MAX_TEXT_BYTES
 from ..events import DesignChanged, FastUpdated
 from ..fast_text import summary_line
 from ..refusal import Refusal, explain, nearest_accepted
@@ -201,8 +200,8 @@ class DesignPanel:
         server could not store never reaches the tab's live FAST.
         """
         try:
-            if len(data) > MAX_TEXT_BYTES:
-                raise InvalidDesign([f"<file>: {len(data)} bytes; design files up to {MAX_TEXT_BYTES} bytes"], name)
+            if len(data) > MAX_DESIGN_BYTES:
+                raise InvalidDesign([f"<file>: {len(data)} bytes; design files up to {MAX_DESIGN_BYTES} bytes"], name)
             if data.lstrip()[:1] == b"<":
                 new = design_from_uploaded_urdf(data, source=name)
             else:
