@@ -90,3 +90,17 @@ def test_this_repository_has_no_name_with_two_paths_no_panel_import_and_no_app_c
     assert graph.two_paths() == []
     assert graph.panel_imports() == []
     assert graph.command_imports() == []
+
+
+def test_a_cycle_through_a_package_init_is_a_cycle(tmp_path):
+    """app.limits -> app.api.errors runs app/api/__init__, which imports a router importing app.limits."""
+    root = _tree(tmp_path, {
+        "app/__init__.py": "",
+        "app/limits.py": "from .api.errors import body\n",
+        "app/api/__init__.py": "from . import design\n",
+        "app/api/errors.py": "body = 1\n",
+        "app/api/design.py": "from ..limits import LIMIT\n",
+    })
+    graph = build_graph(root)
+    assert graph.edges["app.limits"] == {"app.api.errors"}  # the listing names the module imported
+    assert graph.cycles() == [["app.api", "app.api.design", "app.limits"]]

@@ -16,8 +16,8 @@ with the modules of this repository it imports, then the counts of what must be 
 
  Every ``import`` statement counts, also those inside functions (a
 lazy import is still a dependency); imports under ``if TYPE_CHECKING:`` do not
-(they never run). Importing ``a.b.c`` is an edge to ``a.b.c`` only (the parent
-packages' ``__init__`` modules that Python runs first are not edges).
+(they never run). Importing ``a.b.c`` is an edge to ``a.b.c`` in the listing; the cycles
+also follow the parent packages' ``__init__`` modules that Python runs first.
 """
 
 from __future__ import annotations
@@ -47,8 +47,28 @@ class ImportGraph:
     #: was imported from (None: defined here).
     exports: dict[str, dict[str, tuple[str, str] | None]] = field(default_factory=dict)
 
+    def run_edges(self) -> dict[str, set[str]]:
+        """The edges plus the packages Python runs first: ``import a.b.c`` also runs ``a`` and ``a.b``.
+
+        A module's own packages are left out (they are running already when it is imported).
+        """
+        out = {a: set(bs) for a, bs in self.edges.items()}
+        for a, bs in self.edges.items():
+            for b in bs:
+                parts = b.split(".")
+                for k in range(1, len(parts)):
+                    parent = ".".join(parts[:k])
+                    if parent in self.edges and parent != a and not a.startswith(parent + "."):
+                        out[a].add(parent)
+        return out
+
     def cycles(self) -> list[list[str]]:
-        """The strongly connected components with more than one module, or with a self-import (Tarjan)."""
+        """The strongly connected components with more than one module, or with a self-import (Tarjan).
+
+        Over :meth:`run_edges`: a cycle through a package's ``__init__`` (``a.x -> b.y``, ``b``'s
+        ``__init__`` importing ``b.z -> a.x``) fails at import time like any other.
+        """
+        edges = self.run_edges()
         index: dict[str, int] = {}
         low: dict[str, int] = {}
         stack: list[str] = []
@@ -61,7 +81,7 @@ class ImportGraph:
             counter[0] += 1
             stack.append(v)
             on.add(v)
-            for w in sorted(self.edges.get(v, ())):
+            for w in sorted(edges.get(v, ())):
                 if w not in index:
                     visit(w)
                     low[v] = min(low[v], low[w])
@@ -75,11 +95,11 @@ class ImportGraph:
                     comp.append(w)
                     if w == v:
                         break
-                if len(comp) > 1 or v in self.edges.get(v, ()):
+                if len(comp) > 1 or v in edges.get(v, ()):
                     out.append(sorted(comp))
 
         sys.setrecursionlimit(max(10_000, sys.getrecursionlimit()))
-        for v in sorted(self.edges):
+        for v in sorted(edges):
             if v not in index:
                 visit(v)
         return out
