@@ -134,8 +134,9 @@ def test_label_texts_do_not_overlap_over_the_knee_sweep(tab, name):
     assert not problems, f"{name}: " + "; ".join(problems)
 
 
-def test_the_layout_is_kept_for_a_change_that_moves_no_part():
+def test_the_layout_is_kept_for_a_change_that_moves_no_part(monkeypatch):
     """A mass or a leg motor figure moves no part: that design reuses the layout; a segment length is laid out anew."""
+    import app.scene.views.labels as labels_module
     from app.scene.views.labels import decart_labels, layout_key, serial_labels
     from decart_kin.design import default_design
 
@@ -143,6 +144,10 @@ def test_the_layout_is_kept_for_a_change_that_moves_no_part():
     heavier = d.with_values({"thigh_mass": 0.9, "leg_pitch_motor.effort": 120.0})
     longer = d.with_values({"thigh_length": 0.38})
     assert layout_key(heavier) == layout_key(d) != layout_key(longer)
-    assert decart_labels(heavier) is decart_labels(d) and serial_labels(heavier) is serial_labels(d)
-    moved = {s.key: s.position for s in decart_labels(longer)} != {s.key: s.position for s in decart_labels(d)}
-    assert moved and decart_labels(longer) is not decart_labels(d)
+    base = decart_labels(d), serial_labels(d)
+    searches = []
+    real = labels_module.place_labels
+    monkeypatch.setattr(labels_module, "place_labels", lambda *a, **k: searches.append(1) or real(*a, **k))
+    assert (decart_labels(heavier), serial_labels(heavier)) == base and not searches  # reused, not searched again
+    moved = {s.key: s.position for s in decart_labels(longer)} != {s.key: s.position for s in base[0]}
+    assert moved and len(searches) == 1  # a new geometry: one new layout search

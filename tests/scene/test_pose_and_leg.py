@@ -174,10 +174,11 @@ def test_rod_stage_labels_show_the_loaded_rod_and_catch_up_when_they_show_again(
     assert check() == 4
 
 
-def test_glb_cache_gives_trimeshs_export_and_tells_meshes_apart():
+def test_glb_cache_gives_trimeshs_export_and_tells_meshes_apart(monkeypatch):
     """The cached GLB of a link mesh is trimesh's own export; another shape or colour is another entry."""
     import io
 
+    import app.scene.views.leg as leg_module
     from app.scene.views.leg import glb_bytes
     from app.scene.views.urdf_scene import decart_urdf
     from decart_kin.design import default_design
@@ -188,7 +189,14 @@ def test_glb_cache_gives_trimeshs_export_and_tells_meshes_apart():
         with io.BytesIO() as buf:
             m.export(buf, file_type="glb")
             assert glb_bytes(m) == buf.getvalue()
-        assert glb_bytes(m) is glb_bytes(m.copy())  # the same content: the cached bytes
+    exports = []
+    real = leg_module._export_glb
+    monkeypatch.setattr(leg_module, "_export_glb", lambda mesh: exports.append(1) or real(mesh))
+    fresh = meshes[0].copy()
+    fresh.apply_translation((0.0, 0.0, 0.123456))  # content no earlier test exported
+    data = glb_bytes(fresh)
+    assert glb_bytes(fresh.copy()) == data and len(exports) == 1  # the same content: exported once, then cached
+    monkeypatch.undo()
     m = meshes[0].copy()
     first = glb_bytes(m)
     m.apply_translation((0.0, 0.0, 0.01))
