@@ -11,7 +11,8 @@ Public API::
 
 from ._controller import QPProblem, QPSolution, TaskSpaceQP
 from ._geometry import SwingGeometry, swing_geometry
-from ._leg import ActuatorLimit, LegSpec, LoopConstraint, leg_for_design, leg_from_urdf
+from ._leg import leg_for_design, leg_from_urdf
+from ._leg_spec import ActuatorLimit, LegSpec, LoopConstraint
 from ._params import AnkleLimits, FastParams, Springs, StartFoot
 from ._result import FastResult, FastStatus, Limiting, LimitKind, ModelInfo, Trajectory
 from ._search import fast_for_design, fast_for_leg, fast_for_urdf, first_non_monotone, scan

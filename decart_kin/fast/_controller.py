@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._leg import LegSpec
+from ._leg_spec import LegSpec
 from ._params import FastParams
 
 #: Stand-in for an infinite bound in proxsuite.

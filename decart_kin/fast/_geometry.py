@@ -34,7 +34,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InvalidInput
-from ._leg import LegSpec, joint_axis_world
+from ._leg import joint_axis_world
+from ._leg_spec import LegSpec
 from ._params import FastParams, StartFoot
 from .equilibrium import static_equilibrium
 from .loops import close_loops, loop_terms, passive_v

@@ -11,16 +11,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InvalidInput, InvalidModelFile
-from ._leg_spec import ActuatorLimit, LegSpec, LoopConstraint, frame_id, guess_knee, pinocchio_module
+from ._leg_spec import LegSpec, frame_id, guess_knee, pinocchio_module
 
 if TYPE_CHECKING:
     from ..design import Design
 
 __all__ = [
-    "ActuatorLimit",
-    "LegSpec",
-    "LoopConstraint",
-    "guess_knee",
     "joint_axis_world",
     "leg_for_design",
     "leg_from_urdf",

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from ._leg import ActuatorLimit
+from ._leg_spec import ActuatorLimit
 from ._params import FastParams
 from ._simulate import Saturation, TrialResult
 

@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING
 
 from ..errors import InvalidInput
 from ._geometry import SwingGeometry, geometry_for
-from ._leg import LegSpec, leg_for_design, leg_from_urdf
+from ._leg import leg_for_design, leg_from_urdf
+from ._leg_spec import LegSpec
 from ._params import FastParams
 from ._result import FastResult, FastStatus, Limiting, ModelInfo, Trajectory
 from ._simulate import Cancel, TrialResult, TrialRunner, check_cancel

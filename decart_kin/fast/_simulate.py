@@ -23,7 +23,7 @@ import numpy as np
 from ..errors import Cancelled
 from ._controller import BIG, TaskSpaceQP
 from ._geometry import SwingGeometry
-from ._leg import LegSpec
+from ._leg_spec import LegSpec
 from ._params import FastParams
 from ._swing import CubicSwing
 

@@ -38,7 +38,7 @@ import numpy as np
 
 from ._controller import BIG, QPProblem, QPSolution, TaskSpaceQP
 from ._geometry import SwingGeometry
-from ._leg import LegSpec
+from ._leg_spec import LegSpec
 from ._params import FastParams
 from ._simulate import Cancel, TrialResult, TrialRunner
 from .equilibrium import spring_index

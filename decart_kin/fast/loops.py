@@ -17,7 +17,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ..errors import InvalidInput
-from ._leg import LegSpec
+from ._leg_spec import LegSpec
 
 
 def loop_terms(leg: LegSpec, data, q: np.ndarray, v: np.ndarray | None = None, kinematics: bool = True):

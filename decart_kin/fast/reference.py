@@ -13,7 +13,7 @@ import numpy as np
 
 from ._controller import BIG, scaled_limits
 from ._geometry import SwingGeometry
-from ._leg import LegSpec
+from ._leg_spec import LegSpec
 from ._params import FastParams
 from ._simulate import Cancel, TrialResult, check_cancel
 from ._swing import CubicSwing

@@ -24,7 +24,7 @@ import numpy as np
 from ..design import Design
 from ..errors import InvalidInput
 from ._controller import BIG, QPProblem, QPSolution, TaskSpaceQP
-from ._leg import LegSpec
+from ._leg_spec import LegSpec
 from ._params import FastParams
 
 ANKLE_MOTORS = ("ankle_motor_a", "ankle_motor_b")
