@@ -1,43 +1,146 @@
-"""Benchmark FAST: time per estimate and µs per control step, optimised loop vs a straightforward reference.
+"""Benchmark FAST, cold: one estimate per leg with model loading, against a plain per-step reference loop.
 
-Legs: DecARt and DecARt-S of the default design, and Unitree G1's left leg from the
-``example-robot-data`` package. The reference (``decart_kin.fast.reference.ReferenceRunner``) runs the
-same method step by step without the optimisations (new proxsuite QP per step, no warm start, no
-unconstrained shortcut, dynamics evaluated twice, no early stop of failed trials); both go through
-the same search, so the FAST values must match. Last line: one JSON object of the figures.
+Legs: DecARt and DecARt-S of the default design and the peers G1, GR1T2, T1 (from ``../shared/peers``;
+G1 from ``example-robot-data`` when the peers are absent). Cassie is timed with ``--cassie`` (its
+reference loop has no loop constraints, so only our side runs).
 
-Usage: python bench/fast_bench.py [--repeat N]
+*Cold* means, in one process with the imports done once: every cache of ``decart_kin`` emptied (models,
+swing geometry, bound), then the model loaded (the design's URDF built and parsed, or the peer's URDF read
+and reduced), the swing geometry computed and the FAST search run. Both sides pay the same loading and
+geometry; the figure is the wall time of the whole estimate, median of ``--repeat`` alternating runs.
+
+* **ours**: :func:`decart_kin.fast.fast_for_leg`: the controller-free bound, the scan from the floor
+  (docs/fast.md "Definition"), the optimised trial runner.
+* **reference**: ``decart_kin.fast.reference.ReferenceRunner`` (a new proxsuite QP per step, no warm start,
+  no shortcut, dynamics evaluated twice, ``pinocchio.integrate``, no early stop) through the search FAST
+  used before the bound (first guess ``t_guess_s``, ×1.5 bracket, bisection): the plain loop doing the
+  FAST search. Its FAST must equal ours (``same_result``).
+* **reference, our trials**: the reference runner on exactly the durations our search tried (what the
+  runner alone buys at equal trials).
+
+Also the per-step floor: the Pinocchio + proxsuite calls one control step needs (forward kinematics,
+Jacobian, classical acceleration, crba, nle, one proxsuite solve, a Cholesky solve) timed alone, against
+our µs per step. Last line: one JSON object of the figures, with the load average.
+
+Usage: python bench/fast_bench.py [--repeat N] [--cassie]
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
+import gc
 import json
+import math
+import os
 import statistics
+import sys
 import time
+
+import numpy as np
 
 from decart_kin.design import default_design
 from decart_kin.fast import FastParams, TrialRunner, leg_for_design, leg_from_urdf
-from decart_kin.fast.peers import PEERS, example_robot_data_g1
+from decart_kin.fast.peers import PEERS, example_robot_data_g1, peer_path
 from decart_kin.fast.reference import ReferenceRunner
 from decart_kin.fast.search import fast_for_leg, geometry_for
 
 
-def legs():
-    """The legs to time: DecARt, DecARt-S and, when available, G1 (name -> LegSpec)."""
-    d = default_design()
-    out = {"DecARt": leg_for_design(d), "DecARt-S": leg_for_design(d, serial=True)}
-    g1 = example_robot_data_g1()
-    if g1 is not None:
-        s = PEERS["G1"]
-        out["G1"] = leg_from_urdf(g1, s.foot_frame, s.hip_pitch_joint, s.leg_joints, s.knee_joint)
-    else:
-        print("G1: example-robot-data not found, skipped")
+def clear_caches() -> int:
+    """Empty every functools cache of the loaded ``decart_kin`` modules and the bound's memos; count them."""
+    n = 0
+    for name, mod in list(sys.modules.items()):
+        if not name.startswith("decart_kin") or mod is None:
+            continue
+        for obj in list(vars(mod).values()):
+            if isinstance(obj, functools._lru_cache_wrapper) and getattr(obj, "__module__", "") == name:
+                obj.cache_clear()
+                n += 1
+    from decart_kin.fast import bound
+
+    bound._MEMO.clear()
+    bound._PATHS.clear()
+    return n
+
+
+def loaders(cassie: bool = False):
+    """{name: a function that loads the leg from scratch} (absent peers skipped)."""
+    out = {"DecARt": lambda: leg_for_design(default_design()),
+           "DecARt-S": lambda: leg_for_design(default_design(), serial=True)}
+    for name in ("G1", "GR1T2", "T1"):
+        s = PEERS[name]
+        p = peer_path(name) or (example_robot_data_g1() if name == "G1" else None)
+        if p is None:
+            print(f"{name}: absent, skipped")
+            continue
+        out[name] = functools.partial(leg_from_urdf, p, s.foot_frame, s.hip_pitch_joint, s.leg_joints, s.knee_joint)
+    if cassie:
+        from bench.fast_table import CASSIE_LEG
+        from decart_kin.fast.peers import peers_dir
+
+        p = peers_dir() / "cassie" / "cassie_fixed.xml"
+        if p.is_file():
+            out["Cassie"] = functools.partial(leg_from_urdf, p, "left-foot", "left-hip-pitch", CASSIE_LEG, "left-knee")
     return out
 
 
+def legacy_search(leg, params: FastParams, runner_cls) -> tuple[float | None, list[float]]:
+    """FAST by the search used before the bound: ×1.5 bracket from ``t_guess_s``, then bisection.
+
+    Returns (FAST [s] or None, durations tried). Assumes pass/fail monotone in T (true on these legs at
+    the defaults: docs/fast.md "Monotonicity").
+    """
+    runner = runner_cls(leg, geometry_for(leg, params), params)
+    r = params.resolution_s
+    n_min = max(1, math.ceil(params.t_min_s / r - 1e-9))
+    n_max = max(n_min, math.floor(params.t_max_s / r + 1e-9))
+    seen: dict[int, bool] = {}
+
+    def trial(n: int) -> bool:
+        if n not in seen:
+            seen[n] = runner.run(n * r).passed
+        return seen[n]
+
+    n = min(max(int(round(params.t_guess_s / r)), n_min), n_max)
+    lo = hi = None
+    if trial(n):
+        hi = n
+        while hi > n_min:
+            n = max(n_min, min(hi - 1, int(hi / 1.5)))
+            if trial(n):
+                hi = n
+            else:
+                lo = n
+                break
+    else:
+        lo = n
+        while lo < n_max:
+            n = min(n_max, max(lo + 1, int(math.ceil(lo * 1.5))))
+            if trial(n):
+                hi = n
+                break
+            lo = n
+    if hi is not None and lo is not None:
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if trial(mid):
+                hi = mid
+            else:
+                lo = mid
+    return (None if hi is None else round(hi * r, 9)), [round(k * r, 9) for k in sorted(seen)]
+
+
+def cold(fn):
+    """(result, wall time [s]) of ``fn()`` after emptying the caches (garbage collected first)."""
+    clear_caches()
+    gc.collect()
+    t0 = time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0
+
+
 def us_per_step(runner_cls, leg, params, T=1.0, repeat=3):
-    """Microseconds per simulation step of one trial of duration T [s] (best of ``repeat``)."""
+    """Microseconds per control step of one trial of duration T [s] (best of ``repeat``)."""
     runner = runner_cls(leg, geometry_for(leg, params), params)
     runner.run(0.02)  # warm up
     best = float("inf")
@@ -48,39 +151,116 @@ def us_per_step(runner_cls, leg, params, T=1.0, repeat=3):
     return best
 
 
-def main() -> None:
-    """Time the FAST trial runners; print the figures, last line one JSON object."""
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=5, help="estimates timed per leg (median)")
-    args = ap.parse_args()
-    params = FastParams()
-    figures = {}
-    print(f"{'leg':10s} {'FAST [s]':>9s} {'ref FAST':>9s} {'est. [ms]':>10s} {'ref est. [ms]':>14s} {'ratio':>6s} "
-          f"{'us/step':>8s} {'ref us/step':>12s} {'ratio':>6s}")
-    for name, leg in legs().items():
-        fast_for_leg(leg, params)  # geometry cached, imports warm
-        times = []
-        for _ in range(args.repeat):
-            t0 = time.perf_counter()
-            res = fast_for_leg(leg, params)
-            times.append(time.perf_counter() - t0)
+def floor_us(leg, params, n: int = 300) -> float:
+    """µs of the Pinocchio + proxsuite calls of one control step alone (the per-step floor), best of 3 × n."""
+    import pinocchio as pin
+    from proxsuite import proxqp
+    from scipy.linalg import lapack
+
+    m = leg.model
+    d = m.createData()
+    g = geometry_for(leg, params)
+    q = np.array(g.q_start, float)
+    v = np.full(m.nv, 0.1)
+    z = np.zeros(m.nv)
+    fid = leg.foot_frame_id
+    lwa = pin.LOCAL_WORLD_ALIGNED
+    qp = proxqp.dense.QP(m.nv, 0, m.nv, True)
+    qp.settings.eps_abs = params.qp_eps_abs
+    qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+    H = np.eye(m.nv)
+    big = np.full(m.nv, 1e20)
+    first = True
+    best = math.inf
+    for _ in range(3):
         t0 = time.perf_counter()
-        ref = fast_for_leg(leg, params, runner_factory=ReferenceRunner)
-        t_ref = time.perf_counter() - t0
-        est = statistics.median(times)
-        us = us_per_step(TrialRunner, leg, params)
-        us_ref = us_per_step(ReferenceRunner, leg, params, repeat=1)
-        same = res.fast_s == ref.fast_s
-        figures[name] = {
-            "fast_s": res.fast_s, "reference_fast_s": ref.fast_s, "same_result": same,
-            "estimate_s": round(est, 4), "reference_estimate_s": round(t_ref, 4),
-            "estimate_speedup": round(t_ref / est, 2),
-            "us_per_step": round(us, 1), "reference_us_per_step": round(us_ref, 1),
-            "step_speedup": round(us_ref / us, 2), "trials": len(res.trials),
-        }
-        print(f"{name:10s} {res.fast_s:9.3f} {ref.fast_s:9.3f} {est * 1e3:10.1f} {t_ref * 1e3:14.1f} "
-              f"{t_ref / est:6.2f} {us:8.1f} {us_ref:12.1f} {us_ref / us:6.2f}{'' if same else '  MISMATCH'}")
-    print(json.dumps({"bench": "fast", "params": "defaults", "legs": figures}))
+        for _ in range(n):
+            pin.forwardKinematics(m, d, q, v, z)
+            pin.computeJointJacobians(m, d)
+            pin.updateFramePlacement(m, d, fid)
+            pin.getFrameJacobian(m, d, fid, lwa)
+            pin.getFrameClassicalAcceleration(m, d, fid, lwa)
+            M = pin.crba(m, d, q, pin.Convention.WORLD)
+            h = pin.nle(m, d, q, v)
+            if first:
+                qp.init(H, h, None, None, M, -big, big, -big, big)
+                first = False
+            else:
+                qp.update(H, h, None, None, M, -big, big, -big, big, update_preconditioner=False)
+            qp.solve()
+            lapack.dposv(M, h)
+        best = min(best, (time.perf_counter() - t0) / n * 1e6)
+    return best
+
+
+def main() -> None:
+    """Time every leg cold, ours vs the reference; print the table, last line one JSON object."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3, help="cold estimates per leg and side (median)")
+    ap.add_argument("--cassie", action="store_true", help="also time Cassie (ours only)")
+    args = ap.parse_args()
+    if args.repeat < 1:
+        ap.error(f"--repeat {args.repeat}: at least 1")
+    params = FastParams()
+    load0 = os.getloadavg()
+    figures = {}
+    legs = loaders(args.cassie)
+    for fn in legs.values():  # imports and first-call costs outside the timings
+        leg = fn()
+        fast_for_leg(leg, params)
+    print(f"load average before: {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}")
+    print(f"{'leg':9s} {'FAST':>6s} {'bound':>7s} {'ref FAST':>8s} {'ours [ms]':>9s} {'ref [ms]':>9s} {'speedup':>7s} "
+          f"{'trials':>6s} {'ref trials':>10s} {'ref@ours':>9s} {'us/step':>7s} {'floor':>6s}")
+    for name, load in legs.items():
+        ours_t, ref_t, ref_same_t = [], [], []
+        res = ref = None
+        for _ in range(args.repeat):
+            res, t = cold(lambda load=load: fast_for_leg(load(), params))
+            ours_t.append(t)
+            if name == "Cassie":
+                continue
+            ref, t = cold(lambda load=load: legacy_search(load(), params, ReferenceRunner))
+            ref_t.append(t)
+        if res is None:
+            continue
+        leg = load()
+        if ref is not None:  # the reference runner on our search's durations
+            def same(leg=leg, res=res):
+                runner = ReferenceRunner(leg, geometry_for(leg, params), params)
+                return [runner.run(t.duration_s).passed for t in res.trials]
+
+            verdicts, t = cold(same)
+            ref_same_t.append(t)
+            agree = verdicts == [t.passed for t in res.trials]
+        us = us_per_step(TrialRunner, leg, params) if not leg.loops else None
+        fl = floor_us(leg, params) if not leg.loops else None
+        est, est_ref = statistics.median(ours_t), (statistics.median(ref_t) if ref_t else None)
+        row = {"fast_s": res.fast_s, "fast_bound_s": res.fast_bound_s, "trials": len(res.trials),
+               "steps": sum(t.steps for t in res.trials), "cold_estimate_s": round(est, 4),
+               "cold_estimate_runs_s": [round(t, 4) for t in ours_t]}
+        if est_ref is not None and ref is not None:
+            row.update({"reference_fast_s": ref[0], "same_result": ref[0] == res.fast_s,
+                        "reference_trials": len(ref[1]), "reference_cold_estimate_s": round(est_ref, 4),
+                        "reference_cold_runs_s": [round(t, 4) for t in ref_t],
+                        "speedup_cold": round(est_ref / est, 2),
+                        "reference_on_our_trials_s": round(ref_same_t[0], 4),
+                        "reference_on_our_trials_same_verdicts": agree,
+                        "speedup_at_equal_trials": round(ref_same_t[0] / est, 2)})
+        if us is not None:
+            row.update({"us_per_step": round(us, 1), "floor_us_per_step": round(fl, 1),
+                        "us_per_step_over_floor": round(us / fl, 2)})
+        figures[name] = row
+        print(f"{name:9s} {res.fast_s:6.3f} {res.fast_bound_s or 0:7.4f} "
+              f"{(ref[0] if ref else float('nan')) or float('nan'):8.3f} {est * 1e3:9.1f} "
+              f"{(est_ref or float('nan')) * 1e3:9.1f} {row.get('speedup_cold', float('nan')):7.2f} "
+              f"{len(res.trials):6d} {row.get('reference_trials', 0):10d} "
+              f"{row.get('speedup_at_equal_trials', float('nan')):9.2f} {us or float('nan'):7.1f} "
+              f"{fl or float('nan'):6.1f}" + ("" if row.get("same_result", True) else "  MISMATCH"))
+    load1 = os.getloadavg()
+    print(f"load average after: {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")
+    print(json.dumps({"bench": "fast", "params": "defaults", "mode": "cold, model loading included",
+                      "repeat": args.repeat, "load_average_before": [round(x, 2) for x in load0],
+                      "load_average_after": [round(x, 2) for x in load1], "legs": figures}))
 
 
 if __name__ == "__main__":

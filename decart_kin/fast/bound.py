@@ -50,8 +50,8 @@ from .geometry import SwingGeometry
 from .leg_spec import LegSpec
 from .swing import CubicSwing
 
-#: Samples of τ ∈ [0, 1] of the reference path (ends included; Δτ = 1/100).
-N_SAMPLES = 101
+#: Samples of τ ∈ [0, 1] of the reference path (ends included; Δτ = 1/50; vs 401 samples the bound moves by < 0.1 %).
+N_SAMPLES = 51
 #: The bound is reported to this many decimals [s] (1 µs: a precision every platform reproduces).
 BOUND_DECIMALS = 6
 
@@ -64,9 +64,9 @@ class ReferencePath:
 
     Attributes:
         tau: (N,) sample values of τ. q (N, nq), dq (N, nv), ddq (N, nv): joint path and its τ-derivatives.
-        b (N, k), g (N, k): the limited torques ``b u + g`` (k limited rows), ``w`` (N, k'): the limited speeds
-            per unit ``√u``; names/kinds of the rows.
         ik_residual_m: largest foot (and loop) residual of the solved path [m].
+        J (N, 3, nv): foot Jacobians. M (N, nv, nv), g (N, nv), c (N, nv): mass matrix, gravity and
+            ``C(q, q') q'`` at each sample. Jr, gr: the rank-reduced loop rows ``J_r q'' + γ_r = 0`` per sample.
     """
 
     tau: np.ndarray
@@ -74,6 +74,12 @@ class ReferencePath:
     dq: np.ndarray
     ddq: np.ndarray
     ik_residual_m: float
+    J: np.ndarray | None = None
+    M: np.ndarray | None = None
+    g: np.ndarray | None = None
+    c: np.ndarray | None = None
+    Jr: tuple[np.ndarray, ...] = ()
+    gr: tuple[np.ndarray, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -128,8 +134,11 @@ def _solved_v(leg: LegSpec) -> list[int]:
 
 
 def reference_path(leg: LegSpec, geometry: SwingGeometry, moving_posture: bool,
-                   n: int = N_SAMPLES) -> ReferencePath:
-    """The reference joint path and its exact τ-derivatives at ``n`` uniform samples (module docstring)."""
+                   n: int = N_SAMPLES, rank: int | None = None) -> ReferencePath:
+    """The reference joint path and its exact τ-derivatives at ``n`` uniform samples (module docstring).
+
+    ``rank``: the number of independent loop rows kept (the controller's; default: their rank at the start).
+    """
     import pinocchio as pin
 
     from .loops import loop_terms
@@ -156,6 +165,10 @@ def reference_path(leg: LegSpec, geometry: SwingGeometry, moving_posture: bool,
     ds = 6 * tau - 6 * tau**2
     dds = 6 - 12 * tau
     loops = bool(leg.loops)
+    if loops and rank is None:
+        _, Jc0, _ = loop_terms(leg, d, qs)
+        sv = np.linalg.svd(Jc0, compute_uv=False)
+        rank = int(np.sum(sv > 1e-8 * max(1.0, float(sv.max()))))
     Q = np.empty((n, m.nq))
     DQ = np.zeros((n, nv))
     DDQ = np.zeros((n, nv))
@@ -186,6 +199,13 @@ def reference_path(leg: LegSpec, geometry: SwingGeometry, moving_posture: bool,
 
     v = np.zeros(nv)
     a = np.zeros(nv)
+    JJ = np.empty((n, 3, nv))
+    MM = np.empty((n, nv, nv))
+    GG = np.empty((n, nv))
+    CC = np.empty((n, nv))
+    JR: list[np.ndarray] = []
+    GR: list[np.ndarray] = []
+    world = pin.Convention.WORLD
     for k in range(n):
         if k:  # predictor: the previous sample's Taylor step
             h = tau[k] - tau[k - 1]
@@ -214,13 +234,22 @@ def reference_path(leg: LegSpec, geometry: SwingGeometry, moving_posture: bool,
         worst = max(worst, float(np.abs(A @ v - rhs_v).max()) / max(1.0, float(np.abs(rhs_v).max())),
                     float(np.abs(A2 @ a - rhs_a).max()) / max(1.0, float(np.abs(rhs_a).max())))
         Q[k], DQ[k], DDQ[k] = q, v, a
+        JJ[k] = A2[:3]
+        MM[k] = pin.crba(m, d, q, world)
+        GG[k] = pin.computeGeneralizedGravity(m, d, q)
+        CC[k] = pin.nle(m, d, q, v) - GG[k]
+        if loops:
+            Jc, gam = A2[3:], drift[3:]
+            U = np.linalg.svd(Jc, full_matrices=False)[0][:, :rank]
+            JR.append(U.T @ Jc)
+            GR.append(U.T @ gam)
     if worst > 1e-6:
         raise InvalidInput(f"FAST bound: the reference path of {leg.name} cannot follow the swing with its hip pitch "
                            f"and knee (residual {worst:.3g})")
-    return ReferencePath(tau, Q, DQ, DDQ, worst)
+    return ReferencePath(tau, Q, DQ, DDQ, worst, JJ, MM, GG, CC, tuple(JR), tuple(GR))
 
 
-def _sample_terms(leg: LegSpec, ctrl, path: ReferencePath, k: int, d):
+def _sample_terms(leg: LegSpec, ctrl, path: ReferencePath, k: int, names: list[str]):
     """The inverse dynamics of sample k as an LP over x = (y, λ, u), y = q̈ T⁻²-scaled accelerations.
 
     Returns (Aeq, beq, E, g_t, names, lim, speed_u) with: the equalities ``Aeq x = beq`` (foot
@@ -228,37 +257,19 @@ def _sample_terms(leg: LegSpec, ctrl, path: ReferencePath, k: int, d):
     (|·| <= lim), and the largest u the path's joint (and ankle motor) speeds allow. At the path's own
     accelerations, x_ref = (q'' u, λ_ref u..., u) is feasible (the reference's closed form).
     """
-    import pinocchio as pin
-
-    from .loops import loop_terms
-
     m = leg.model
     nv = m.nv
-    zero = np.zeros(nv)
-    fid = leg.foot_frame_id
-    lwa = pin.LOCAL_WORLD_ALIGNED
     q, v, a = path.q[k], path.dq[k], path.ddq[k]
-    pin.forwardKinematics(m, d, q, v, zero)
-    pin.computeJointJacobians(m, d)
-    pin.updateFramePlacement(m, d, fid)
-    J = pin.getFrameJacobian(m, d, fid, lwa)[:3].copy()
-    pdd = J @ a + pin.getFrameClassicalAcceleration(m, d, fid, lwa).linear  # p'' - drift = J q''
-    drift = pdd - J @ a
-    M = pin.crba(m, d, q, pin.Convention.WORLD).copy()
-    g = pin.nle(m, d, q, zero).copy()
-    c = pin.nle(m, d, q, v) - g  # C(q, q') q'
+    J, M, g, c = path.J[k], path.M[k], path.g[k], path.c[k]  # type: ignore[index]
     act = np.array(leg.actuated_v, dtype=bool)
     if leg.loops:
-        _, Jc, gam = loop_terms(leg, d, q, v)
-        rank = int(getattr(ctrl, "rank", Jc.shape[0]))
-        U = np.linalg.svd(Jc, full_matrices=False)[0][:, :rank]
-        Jr, gr = U.T @ Jc, U.T @ gam
+        Jr, gr = path.Jr[k], path.gr[k]
     else:
         Jr, gr = np.zeros((0, nv)), np.zeros(0)
     r = Jr.shape[0]
     # torque of every joint: M y - J_rᵀ λ + c u + g
     E = np.hstack([M, -Jr.T, c[:, None]])
-    rows_eq = [np.hstack([J, np.zeros((3, r)), -(pdd - drift)[:, None]])]
+    rows_eq = [np.hstack([J, np.zeros((3, r)), -(J @ a)[:, None]])]  # J y + drift u = p'' u = (J q'' + drift) u
     beq = [np.zeros(3)]
     if r:
         rows_eq.append(np.hstack([Jr, np.zeros((r, r)), gr[:, None]]))
@@ -268,7 +279,6 @@ def _sample_terms(leg: LegSpec, ctrl, path: ReferencePath, k: int, d):
         rows_eq.append(E[pas])
         beq.append(-g[pas])
     Aeq = np.vstack(rows_eq)
-    names = list(leg.joint_names)
     tau_max = np.asarray(ctrl.tau_max, float)
     v_max = np.asarray(ctrl.v_max, float)
     lim_rows = [(E[i], g[i], float(tau_max[i]), "torque", names[i]) for i in np.nonzero(act)[0]]
@@ -394,7 +404,7 @@ def fast_bound(runner) -> FastBound:
     hit = _MEMO.get(key)
     if hit is not None and hit[0] is leg and hit[1] is geom:  # the same objects (an id is reused after a free)
         return hit[2]
-    path = _path(leg, geom, moving)
+    path = _path(leg, geom, moving, getattr(ctrl, "rank", None))
     res = _bound_of_path(leg, ctrl, path, model)
     if len(_MEMO) >= _MEMO_MAX:
         _MEMO.clear()
@@ -415,12 +425,12 @@ _PATHS: dict[tuple, tuple[LegSpec, SwingGeometry, ReferencePath]] = {}
 _MEMO_MAX = 64
 
 
-def _path(leg: LegSpec, geom: SwingGeometry, moving: bool) -> ReferencePath:
-    key = (id(leg), id(geom), moving)
+def _path(leg: LegSpec, geom: SwingGeometry, moving: bool, rank: int | None) -> ReferencePath:
+    key = (id(leg), id(geom), moving, rank)
     hit = _PATHS.get(key)
     if hit is not None and hit[0] is leg and hit[1] is geom:
         return hit[2]
-    path = reference_path(leg, geom, moving)
+    path = reference_path(leg, geom, moving, rank=rank)
     if len(_PATHS) >= _MEMO_MAX:
         _PATHS.clear()
     _PATHS[key] = (leg, geom, path)
@@ -435,13 +445,13 @@ def _bound_of_path(leg: LegSpec, ctrl, path: ReferencePath, model: str) -> FastB
     into this sample's feasible directions. The LP is solved at the samples in decreasing order of that
     estimate, while the estimate exceeds the largest T found; no other sample can raise the bound.
     """
-    d = leg.model.createData()
     n = len(path.tau)
     nvv = leg.model.nv
+    names = list(leg.joint_names)
     terms = []
     t_ref = np.empty(n)
     for k in range(n):
-        Aeq, beq, lim_rows, speeds, a, Jr = _sample_terms(leg, ctrl, path, k, d)
+        Aeq, beq, lim_rows, speeds, a, Jr = _sample_terms(leg, ctrl, path, k, names)
         u_v, kv, nv_ = _speed_cap(speeds)
         r = Jr.shape[0]
         # the reference's own point x(u) = x0 + u dx: y = q'' u, λ from the passive rows (gravity part in x0)
@@ -453,36 +463,17 @@ def _bound_of_path(leg: LegSpec, ctrl, path: ReferencePath, model: str) -> FastB
                 x[nvv:nvv + r] = np.linalg.lstsq(lam_cols, beq - Aeq @ x, rcond=None)[0]
         dx = x1 - x0
         lim_rows = _pack(lim_rows)
-        u_t = _ref_u(lim_rows, dx, x0)
-        u_r = min(u_t, u_v)
+        u_r = min(_ref_u(lim_rows, dx, x0), u_v)
         t_ref[k] = math.inf if u_r < 0 else (1 / math.sqrt(u_r) if u_r > 0 else 0.0)
-        _, sv, Vt = np.linalg.svd(Aeq[:, :] if not len(beq) else Aeq)
-        rk = int(np.sum(sv > 1e-10 * max(1.0, float(sv.max()))))
-        terms.append((Aeq, beq, lim_rows, u_v, kv, nv_, x0, dx, Vt[rk:].T))
+        terms.append((Aeq, beq, lim_rows, u_v, kv, nv_, x0, dx))
     best_T = 0.0
     arg: tuple[BoundKind, str | None, float | None] = ("none", None, None)
     active_best: list = []
-    best_dir: np.ndarray | None = None
-    todo = set(range(n))
     lps = 0
-    while todo:
-        # the estimate of each remaining sample: min T over the reference's point and the best direction so far
-        est = {}
-        for k in todo:
-            Aeq, beq, lim_rows, u_v, _, _, x0, dx, N = terms[k]
-            T_k = t_ref[k]
-            if best_dir is not None and len(best_dir) == len(dx):
-                cand = dx + N @ (N.T @ (best_dir - dx))  # best direction moved into this sample's null space
-                u_c = _ref_u(lim_rows, cand, x0)
-                u_c = min(u_c, u_v)
-                if u_c > 0:
-                    T_k = min(T_k, 1 / math.sqrt(u_c))
-            est[k] = T_k
-        k = max(est, key=lambda i: (est[i], -i))
-        if est[k] <= best_T:
-            break
-        todo.discard(k)
-        Aeq, beq, lim_rows, u_v, kv, nv_, x0, dx, N = terms[k]
+
+    def solve(k: int) -> tuple[float, np.ndarray | None] | FastBound:
+        nonlocal best_T, arg, active_best, lps
+        Aeq, beq, lim_rows, u_v, kv, nv_, x0, dx = terms[k]
         u, x, active = lp_max_u(Aeq, beq, lim_rows, min(u_v, U_CAP))
         lps += 1
         if u < 0 or x is None:
@@ -498,8 +489,29 @@ def _bound_of_path(leg: LegSpec, ctrl, path: ReferencePath, model: str) -> FastB
             else:
                 kind, name = active[0] if active else ("none", None)
             best_T, arg, active_best = T, (kind, name, float(path.tau[k])), active
-        if u > 0:
-            best_dir = (x - x0) / u
+        return T, (None if u <= 0 else (x - x0) / u)
+
+    # In decreasing order of the reference's T: a sample can raise the bound only if a feasible point of its
+    # LP says so — its reference point (t_ref), or the LP direction of the nearest solved sample moved into
+    # its feasible directions; the LP is solved only where both exceed the best T so far.
+    dirs: dict[int, np.ndarray] = {}
+    for k in (int(i) for i in np.argsort(-t_ref, kind="stable")):
+        if t_ref[k] <= best_T:
+            break
+        if dirs:
+            near = min(dirs, key=lambda j: abs(j - k))
+            Aeq, beq, lim_rows, u_v, _, _, x0, dx = terms[k]
+            _, sv, Vt = np.linalg.svd(Aeq)
+            N = Vt[int(np.sum(sv > 1e-10 * max(1.0, float(sv.max())))):].T
+            cand = dx + N @ (N.T @ (dirs[near] - dx))
+            u_c = min(_ref_u(lim_rows, cand, x0), u_v)
+            if u_c > 0 and 1 / math.sqrt(u_c) <= best_T:
+                continue
+        out = solve(k)
+        if isinstance(out, FastBound):
+            return out
+        if out[1] is not None:
+            dirs[k] = out[1]
     return FastBound(_r(best_T), arg[0], arg[1], None if arg[2] is None else round(arg[2], 6), n,
                      path.ik_residual_m, REFERENCE_TEXT, model, _r(float(np.max(t_ref))), lps,
                      tuple(dict.fromkeys(nm for _, nm in active_best if nm)))

@@ -81,7 +81,12 @@ class FastParams:
         end_tolerance_frac: the foot must end within this fraction of L of its destination [-].
         velocity_tolerance_mps: the foot velocity error must never exceed this [m/s].
         t_min_s, t_max_s: search bounds on the swing duration [s].
-        t_guess_s: first duration tried; the bracket grows/shrinks geometrically from it [s].
+        t_guess_s: no longer used by the search (FAST has no start point; docs/fast.md "Definition");
+            kept so that parameter sets that name it still parse [s].
+        floor_fraction: the search floor is this fraction of the controller-free bound ``fast_bound_s``;
+            FAST is the shortest passing grid duration above the floor [-].
+        monotone_check_s: also run the grid durations in (FAST, FAST + this] and report every pass
+            followed by a longer failing duration in ``non_monotone`` (0: none run) [s]. FAST is unchanged.
         resolution_s: search resolution [s] (FAST is a multiple of it).
         early_stop: stop a trial as soon as it has failed (its velocity error exceeded the
             tolerance); the pass/fail verdict is unchanged, the profile is truncated.
@@ -117,6 +122,8 @@ class FastParams:
     t_min_s: float = 0.02
     t_max_s: float = 2.0
     t_guess_s: float = 0.25
+    floor_fraction: float = 1.0
+    monotone_check_s: float = 0.0
     resolution_s: float = 0.001
     early_stop: bool = True
     profile_dt_s: float = 0.005
@@ -154,6 +161,8 @@ class FastParams:
         rng("t_max_s", 0.0, 100.0, lo_open=True)
         rng("t_guess_s", 0.0, 100.0, lo_open=True)
         rng("resolution_s", 1e-5, 1.0)
+        rng("floor_fraction", 0.0, 1.0, lo_open=True)
+        rng("monotone_check_s", 0.0, 1.0)
         rng("profile_dt_s", 1e-5, 1.0)
         sub = self.sim_substeps
         if not isinstance(sub, int) or isinstance(sub, bool) or not 1 <= sub <= 100:
@@ -280,18 +289,25 @@ def _search_grid(p: FastParams) -> tuple[int, int, int]:
 
 
 def fast_work(params: FastParams, nv: int = 12) -> FastWork:
-    """Bounds on the work of a FAST estimate with ``params`` on a leg of ``nv`` joints (see :class:`FastWork`)."""
-    n_min, n_max, n_guess = _search_grid(params)
-    shrink, hi = 0, n_guess  # the passing end going down (search.fast_for_leg's rule)
+    """Bounds on the work of a FAST estimate with ``params`` on a leg of ``nv`` joints (see :class:`FastWork`).
+
+    Worst case of the search (:mod:`decart_kin.fast.search`): the floor's downward ladder, the linear scan
+    (at most ``MAX_SCAN`` + 1 grid steps), the ×1.25 ladder past it, the bisection, the monotone check.
+    """
+    from .search import LADDER, MAX_SCAN
+
+    n_min, n_max, _ = _search_grid(params)
+    down, hi = 0, n_max  # the floor stepping down
     while hi > n_min:
-        hi = max(n_min, min(hi - 1, int(hi / 1.5)))
-        shrink += 1
-    grow, lo = 0, n_guess  # the failing end going up
+        hi = max(n_min, min(hi - 1, int(hi / LADDER)))
+        down += 1
+    up, lo = 0, n_min  # the ladder past the scan cap
     while lo < n_max:
-        lo = min(n_max, max(lo + 1, int(math.ceil(lo * 1.5))))
-        grow += 1
+        lo = min(n_max, max(lo + 1, int(math.ceil(lo * LADDER))))
+        up += 1
     bisect = math.ceil(math.log2(max(2, n_max - n_min)))
-    trials = 1 + max(shrink, grow) + bisect
+    check = int(round(params.monotone_check_s / params.resolution_s + 1e-9))
+    trials = 1 + down + min(MAX_SCAN + 1, n_max - n_min) + up + bisect + check
     control = math.ceil(n_max * params.resolution_s / params.dt_s - 1e-9) + 1
     steps = control * params.sim_substeps
     per_step = (15 + 3 * nv) * 8  # foot and reference arrays, torques, velocities, q [bytes]

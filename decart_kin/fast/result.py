@@ -191,6 +191,11 @@ class FastResult:
             the trial's profile times); None when no duration passes.
         max_loop_residual_m: largest loop-closure error over the simulated swings of every trial [m]
             (None for a leg without loops).
+        fast_bound_s: the controller-free bound [s] (:mod:`~decart_kin.fast.bound`); None when gravity alone
+            exceeds a limit on the reference path. bound: its :class:`~decart_kin.fast.bound.FastBound`.
+        floor_s: the search floor [s] (docs/fast.md "Definition"); every grid duration from it to FAST failed.
+        scan_capped: the scan passed ``MAX_SCAN`` grid steps above the floor and bisected the rest.
+        non_monotone: every (passing T, longer failing T) pair among the trials [s].
     """
 
     leg: str
@@ -208,12 +213,30 @@ class FastResult:
     elapsed_s: float = 0.0
     trajectory: Trajectory | None = None
     max_loop_residual_m: float | None = field(default=None)
+    fast_bound_s: float | None = None
+    bound: Any = None
+    floor_s: float | None = None
+    scan_capped: bool = False
+    non_monotone: tuple[tuple[float, float], ...] = ()
+
+    @property
+    def fast_over_bound(self) -> float | None:
+        """FAST / fast_bound_s (None without either)."""
+        if self.fast_s is None or not self.fast_bound_s:
+            return None
+        return self.fast_s / self.fast_bound_s
 
     def to_dict(self, profiles: bool = True) -> dict[str, Any]:
         """The CLI's JSON object (no NaN: missing values are null)."""
         return finite({
             "leg": self.leg,
             "fast_s": self.fast_s,
+            "fast_bound_s": self.fast_bound_s,
+            "fast_over_bound": None if self.fast_over_bound is None else round(self.fast_over_bound, 4),
+            "bound": None if self.bound is None else self.bound.to_dict(),
+            "floor_s": self.floor_s,
+            "scan_capped": self.scan_capped,
+            "non_monotone": [list(p) for p in self.non_monotone],
             "status": self.status,
             "message": self.message,
             "swing_length_m": self.swing_length_m,

@@ -1,9 +1,19 @@
-"""The FAST search: the shortest passing swing duration at a fixed resolution, and the public entry points.
+"""The FAST search: the shortest passing swing duration on the resolution grid above a floor set by the bound.
 
-Search (on the grid ``n · resolution_s``): try ``t_guess_s``; grow it ×1.5 while trials fail (up to
-``t_max_s``) or shrink it ÷1.5 while they pass (down to ``t_min_s``) to bracket the answer between a
-failing and a passing duration; then bisect until they are one grid step apart. FAST is the passing end.
-Bisection assumes pass/fail is monotone in T; ``scan`` checks that densely (docs/fast.md reports it).
+Definition (docs/fast.md, "Definition"): with the grid ``n · resolution_s`` and the controller-free bound
+``fast_bound_s`` (:mod:`~decart_kin.fast.bound`), the **floor** is the grid duration at
+``floor_fraction · fast_bound_s`` (at least ``t_min_s``). If the floor passes, it is stepped down ÷1.25
+until a duration fails (or ``t_min_s`` passes: ``at_lower_bound``). **FAST is the shortest passing grid
+duration above the floor**: every grid duration from the floor up is tried in turn until one passes,
+so no monotonicity of pass/fail in T is assumed, and the answer depends on the leg and the parameters
+only — not on a first guess or a warm start (``t_guess_s`` and ``hint_s`` no longer steer the search).
+Failed trials stop at their first violation (``early_stop``; a few ms of simulation below FAST), so the
+scan costs little more than its one passing trial. With ``monotone_check_s`` > 0 the grid durations in
+(FAST, FAST + monotone_check_s] are also run, and every pass followed by a longer failing duration is
+reported in ``non_monotone``.
+
+After ``MAX_SCAN`` grid steps above the floor without a pass (a leg more than 0.3 s slower than its
+bound), the scan gives way to a ×1.25 ladder and a bisection (``scan_capped`` in the result).
 """
 
 from __future__ import annotations
@@ -15,6 +25,7 @@ from pathlib import Path
 
 from ..errors import InvalidInput, InvalidModelFile
 from .equilibrium import static_state
+from .bound import fast_bound
 from .geometry import SwingGeometry, geometry_for
 from .leg import LegSpec, leg_for_design, leg_from_urdf
 from .params import FastParams
@@ -66,60 +77,73 @@ def _check_params(params: FastParams | None) -> FastParams:
     return params
 
 
-def _bracket_cold(trial, n_guess: int, n_min: int, n_max: int) -> tuple[int | None, int | None]:
-    """(lo failing, hi passing) from ``n_guess``: grow ×1.5 while failing, shrink ÷1.5 while passing."""
-    lo, hi = None, None
-    n = n_guess
-    if trial(n, 8):
-        hi = n
-        while hi > n_min:
-            n = max(n_min, min(hi - 1, int(hi / 1.5)))
-            if trial(n, 4 + math.log2(max(hi - n, 1))):
-                hi = n
-            else:
-                lo = n
-                break
-    else:
-        lo = n
-        while lo < n_max:
-            n = min(n_max, max(lo + 1, int(math.ceil(lo * 1.5))))
-            if trial(n, 4 + math.log2(max(n - lo, 1))):
-                hi = n
-                break
-            lo = n
-    return lo, hi
+#: Most grid steps the linear scan takes above the floor before it gives way to a ladder and a bisection.
+MAX_SCAN = 300
+#: Ratio of the floor's downward ladder (when the floor passes) and of the ladder past MAX_SCAN.
+LADDER = 1.25
 
 
-def _bracket_warm(trial, n_hint: int, n_min: int, n_max: int) -> tuple[int | None, int | None]:
-    """(lo failing, hi passing) around a hinted grid point: steps of 1, 2, 4, ... grid points away from it.
+def floor_index(bound_s: float | None, params: FastParams, n_min: int, n_max: int) -> int:
+    """The grid index of the floor: ``floor_fraction · fast_bound_s`` rounded down (``t_min_s`` without a bound)."""
+    r = params.resolution_s
+    if bound_s is None or not math.isfinite(bound_s) or bound_s <= 0:
+        return n_min
+    return min(max(int(math.floor(params.floor_fraction * bound_s / r + 1e-9)), n_min), n_max)
 
-    A good hint (the FAST of a nearby design) brackets the answer in two trials (hint - 1 fails, hint
-    passes). Under monotone pass/fail (docs/fast.md) the bisection that follows ends on the same
-    grid point as the cold search: both return the first passing duration of the grid.
+
+def _canonical_search(trial, n_floor: int, n_min: int, n_max: int) -> tuple[int | None, int | None, bool, int]:
+    """(lo failing, hi passing, scan capped, floor): the definition of FAST (module docstring) on the grid.
+
+    ``trial(n)`` runs grid duration n (cached) and returns its verdict.
     """
-    lo, hi = None, None
-    if trial(n_hint, 4):
-        hi = n_hint
-        step = 1
-        while hi > n_min:
-            n = max(n_min, hi - step)
-            if trial(n, 3):
-                hi = n
-                step *= 2
-            else:
-                lo = n
-                break
-    else:
-        lo = n_hint
-        step = 1
-        while lo < n_max:
-            n = min(n_max, lo + step)
-            if trial(n, 3):
-                hi = n
-                break
-            lo = n
-            step *= 2
-    return lo, hi
+    hi: int | None = None
+    n = n_floor
+    while trial(n):  # the floor must fail: step down until a duration does
+        hi = n
+        if n <= n_min:
+            return None, hi, False, n
+        n = max(n_min, min(n - 1, int(n / LADDER)))
+    lo = n_floor = n
+    k = lo + 1
+    while k <= n_max and (hi is None or k < hi):
+        if k - n_floor > MAX_SCAN:  # far above the floor: ladder up, then bisect
+            hi2 = None
+            m = k
+            while m <= n_max:
+                if trial(m):
+                    hi2 = m
+                    break
+                lo = m
+                m = min(n_max, max(m + 1, int(math.ceil(m * LADDER)))) if m < n_max else n_max + 1
+            if hi2 is None:
+                return lo, hi, True, n_floor
+            hi = hi2
+            while hi - lo > 1:
+                mid = (lo + hi) // 2
+                if trial(mid):
+                    hi = mid
+                else:
+                    lo = mid
+            return lo, hi, True, n_floor
+        if trial(k):
+            return k - 1, k, False, n_floor
+        lo = k
+        k += 1
+    if hi is not None:
+        return hi - 1, hi, False, n_floor
+    return lo, None, False, n_floor
+
+
+def non_monotone_pairs(trials: Sequence[TrialResult]) -> list[tuple[float, float]]:
+    """Every (passing T_a, failing T_b > T_a) found: each failing trial with the longest passing one below it."""
+    out = []
+    best_pass = None
+    for t in sorted(trials, key=lambda t: t.duration_s):
+        if t.passed:
+            best_pass = t.duration_s
+        elif best_pass is not None:
+            out.append((best_pass, t.duration_s))
+    return out
 
 
 def fast_for_leg(leg: LegSpec, params: FastParams | None = None, progress: Progress | None = None,
@@ -134,22 +158,25 @@ def fast_for_leg(leg: LegSpec, params: FastParams | None = None, progress: Progr
         runner_factory: ``runner_factory(leg, geometry, params)`` builds the trial runner (an object with
             ``run(duration_s, cancel) -> TrialResult``); default: the plain runner for a tree leg, the
             constrained one for a leg with loops or passive joints. The benchmark passes its reference here.
-        hint_s: a warm start [s] (e.g. the FAST of a nearby design): the bracket is searched in
-            grid steps of 1, 2, 4, ... around it instead of ×1.5 from ``t_guess_s``. Same FAST, same
-            verdict at every duration (a trial depends only on its duration), fewer trials when the hint
-            is close. None: the cold search.
+        hint_s: accepted for callers that warm-started the former search (a positive duration [s] or
+            None, checked); FAST is defined without a start point, so it changes neither the trials nor FAST.
     """
     t0 = time.perf_counter()
     P = params = _check_params(params)
+    if hint_s is not None and not (isinstance(hint_s, (int, float)) and not isinstance(hint_s, bool)
+                                   and math.isfinite(hint_s) and hint_s > 0):
+        raise InvalidInput(f"hint_s={hint_s!r}: a positive finite duration [s] or None")
     check_cancel(cancel)
     geom = geometry_for(leg, P)
     if runner_factory is None:
         runner_factory = default_runner(leg)
     runner = runner_factory(leg, geom, P)
+    bound = fast_bound(runner if hasattr(runner, "ctrl") else default_runner(leg)(leg, geom, P))
     r = P.resolution_s
     n_min = max(1, math.ceil(P.t_min_s / r - 1e-9))
     n_max = max(n_min, math.floor(P.t_max_s / r + 1e-9))
-    n_guess = min(max(int(round(P.t_guess_s / r)), n_min), n_max)
+    n_floor = floor_index(bound.fast_bound_s, P, n_min, n_max)
+    n_est = max(n_floor + 1, round(1.25 * (bound.fast_bound_s or 0.0) / r))  # for the progress fraction only
     trials: dict[int, TrialResult] = {}
 
     shown = [0.0]
@@ -160,28 +187,18 @@ def fast_for_leg(leg: LegSpec, params: FastParams | None = None, progress: Progr
             shown[0] = max(shown[0], min(0.99, done / (done + max(remaining, 0.0) + 1e-9)))  # never goes back
             progress(shown[0], message)
 
-    def trial(n: int, remaining: float) -> bool:
+    def trial(n: int) -> bool:
         check_cancel(cancel)
         if n not in trials:
             trials[n] = runner.run(n * r, cancel)
         res = trials[n]
-        report(f"T = {res.duration_s:.3f} s {'passed' if res.passed else 'failed'}", remaining)
+        report(f"T = {res.duration_s:.3f} s {'passed' if res.passed else 'failed'}", max(1.0, n_est - n))
         return res.passed
 
-    if hint_s is None:
-        lo, hi = _bracket_cold(trial, n_guess, n_min, n_max)
-    else:
-        if not (isinstance(hint_s, (int, float)) and math.isfinite(hint_s) and hint_s > 0):
-            raise InvalidInput(f"hint_s={hint_s!r}: a positive finite duration [s] or None")
-        n_hint = min(max(int(round(hint_s / r)), n_min), n_max)
-        lo, hi = _bracket_warm(trial, n_hint, n_min, n_max)
-    if hi is not None and lo is not None:
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            if trial(mid, math.log2(hi - lo)):
-                hi = mid
-            else:
-                lo = mid
+    lo, hi, capped, n_floor = _canonical_search(trial, n_floor, n_min, n_max)
+    if hi is not None and P.monotone_check_s > 0:
+        for k in range(hi + 1, min(n_max, hi + int(round(P.monotone_check_s / r + 1e-9))) + 1):
+            trial(k)
     tried = tuple(trials[k] for k in sorted(trials))
     info = model_info(leg, geom, P)
     L = geom.swing_length_m
@@ -203,13 +220,16 @@ def fast_for_leg(leg: LegSpec, params: FastParams | None = None, progress: Progr
             msg = f"{leg.name}: even the shortest duration {fast:.3f} s passes; FAST <= t_min_s"
         else:
             status = "ok"
-            msg = f"{leg.name}: FAST = {fast:.3f} s, L = {L:.3f} m, walking velocity {vel:.2f} m/s"
+            b = "none" if bound.fast_bound_s is None else f"{bound.fast_bound_s:.3f} s"
+            msg = f"{leg.name}: FAST = {fast:.3f} s (bound {b}), L = {L:.3f} m, walking velocity {vel:.2f} m/s"
         limiting = Limiting.of(trials.get(lo) if lo is not None else None, trials[hi])
     if progress is not None:
         progress(1.0, msg)
     residuals = [t.max_loop_residual_m for t in tried if t.max_loop_residual_m is not None]
     return FastResult(
         leg=leg.name, fast_s=fast, status=status, message=msg, swing_length_m=L, apex_m=geom.apex_m,
+        fast_bound_s=bound.fast_bound_s, bound=bound, floor_s=round(n_floor * r, 9), scan_capped=capped,
+        non_monotone=tuple(non_monotone_pairs(tried)),
         stretched_length_m=geom.stretched_length_m, walking_velocity_mps=vel, limiting=limiting,
         parameters=P, trials=tried, model=info, elapsed_s=time.perf_counter() - t0,
         trajectory=_trajectory(leg, geom, None if hi is None else trials[hi]),
@@ -240,7 +260,7 @@ def fast_for_design(design, serial: bool = False, params: FastParams | None = No
                     hint_s: float | None = None) -> FastResult:
     """FAST of a design's DecARt leg, or with ``serial`` of its DecARt-S twin (model cached per design digest).
 
-    ``hint_s`` warm-starts the duration search (see :func:`fast_for_leg`): same FAST, fewer trials.
+    ``hint_s`` is accepted and checked, and changes nothing (see :func:`fast_for_leg`).
     """
     params = _check_params(params)
     leg = leg_for_design(design, serial=serial, foot_frame=params.decart_foot_frame)

@@ -27,6 +27,9 @@ from .leg import LegSpec
 from .params import FastParams
 from .swing import CubicSwing
 
+#: Reference samples evaluated before the loop; the rest only when a trial runs past them (failing trials
+#: stop within a few tens of steps of lift-off).
+FIRST_CHUNK = 48
 #: A limit reached in a trial: a joint's torque or speed, or (``ankle_limits=rods``) an ankle motor's.
 SaturationKind = Literal["torque", "velocity", "motor_torque", "motor_velocity"]
 
@@ -238,7 +241,9 @@ class TrialRunner:
         n = max(1, int(round(duration_s / dt)))
         T = n * dt
         swing = CubicSwing(G.p_start, G.p_end, G.up, G.apex_m, T)
-        pr, vr, ar = swing.evaluate(np.arange(n + 1) * dt)
+        # the reference in two parts: the first FIRST_CHUNK steps, where failing trials stop, then the rest
+        m0 = min(n + 1, FIRST_CHUNK)
+        pr, vr, ar = swing.evaluate(np.arange(m0) * dt)
         q_posts = self.posture.along(n, dt)
         # per-step records, analysed after the loop (keeps the loop lean)
         VF = np.zeros((n + 1, 3))  # foot velocity [m/s]
@@ -268,6 +273,9 @@ class TrialRunner:
         early = P.early_stop
         k_done = n
         for k in range(n):
+            if k == m0:
+                rest = swing.evaluate(np.arange(m0, n + 1) * dt)
+                pr, vr, ar = (np.concatenate([a, b]) for a, b in zip((pr, vr, ar), rest, strict=True))
             if k & 63 == 0:
                 check_cancel(cancel)
             pb = build(q, v, pr[k], vr[k], ar[k], None if q_posts is None else q_posts[k])
@@ -309,6 +317,9 @@ class TrialRunner:
             if rods:
                 MV[k] = pb.Jm_rods @ v
         end_err = None
+        if len(pr) < n + 1 and k_done == n:  # n == m0: the loop ended before the second part
+            rest = swing.evaluate(np.arange(len(pr), n + 1) * dt)
+            pr, vr, ar = (np.concatenate([a, b]) for a, b in zip((pr, vr, ar), rest, strict=True))
         last = k_done  # rows 0..last of VF/PF are filled
         if k_done == n:
             p, vf, _, _ = ctrl.kinematics(q, v)
