@@ -56,18 +56,16 @@ def test_the_rule_is_in_the_json(design):
 
 
 @pytest.mark.parametrize("hint", [0.172, 0.150, 0.3, 1.9])
-def test_warm_start_gives_the_cold_result_with_fewer_trials_when_close(design, hint):
+def test_a_hint_changes_neither_fast_nor_the_trials(design, hint):
+    """FAST has no start point (docs/fast.md "Definition"): a warm-start hint is checked and changes nothing."""
     leg = leg_for_design(design)
     P = FastParams()
     cold = fast_for_leg(leg, P)
     warm = fast_for_leg(leg, P, hint_s=hint)
     assert warm.fast_s == cold.fast_s and warm.status == cold.status
-    cold_v = {t.duration_s: t.passed for t in cold.trials}
-    for t in warm.trials:  # same verdict wherever both tried, and consistent with FAST
-        assert cold_v.get(t.duration_s, t.passed) == t.passed
+    assert [(t.duration_s, t.passed) for t in warm.trials] == [(t.duration_s, t.passed) for t in cold.trials]
+    for t in warm.trials:  # every duration from the floor up fails until FAST passes
         assert t.passed == (t.duration_s >= warm.fast_s)
-    if abs(hint - cold.fast_s) <= 0.001:
-        assert len(warm.trials) == 2 < len(cold.trials)
 
 
 def test_warm_start_refuses_a_bad_hint(design):

@@ -1,4 +1,4 @@
-"""Warm-started FAST searches (``hint_s``) give the cold search's FAST, status and limit."""
+"""Warm-start hints (``hint_s``) give the cold search's FAST, status, limit and trials (FAST has no start point)."""
 
 from __future__ import annotations
 
@@ -30,9 +30,9 @@ def test_hint_gives_the_cold_result(design, changes, serial):
         # states by ~1e-10 (the stored joint angles are rounded to 1e-7 rad), so compare to 1e-6 rad.
         assert warm.trajectory.duration_s == cold.trajectory.duration_s
         assert np.allclose(warm.trajectory.q_rad, cold.trajectory.q_rad, atol=1e-6, rtol=0)
-        counts.append(len(warm.trials))
-    # An exact hint needs two trials (FAST passes, one grid step less fails); the cold search needs more.
-    assert counts[0] == 2 < len(cold.trials)
+        counts.append([(t.duration_s, t.passed) for t in warm.trials])
+    # the same durations tried with the same verdicts, whatever the hint
+    assert all(c == [(t.duration_s, t.passed) for t in cold.trials] for c in counts)
 
 
 def test_hint_at_the_bounds_keeps_the_status(design):

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Literal, cast
 
 import numpy as np
 
@@ -289,7 +289,7 @@ def _sample_terms(leg: LegSpec, ctrl, path: ReferencePath, k: int, names: list[s
         Tm, Jm = ctrl.motor_map(q)
         idx = [ctrl.i_ll, ctrl.i_r, ctrl.i_p]
         lim_rows = [row for i, row in zip(np.nonzero(act)[0], lim_rows, strict=True) if i not in idx]
-        for j, (i, nm) in enumerate(zip(idx, (LEG_LENGTH_MOTOR, *ANKLE_MOTORS), strict=True)):
+        for i, nm in zip(idx, (LEG_LENGTH_MOTOR, *ANKLE_MOTORS), strict=True):
             lim_rows.append((Tm[i] @ E, float(Tm[i] @ g), float(np.asarray(ctrl.lim)[i]), "motor_torque", nm))
         w = Jm @ v
         speeds += [(abs(float(w[j])), float(ctrl.mv_max[j]), "motor_velocity", ANKLE_MOTORS[j]) for j in range(2)]
@@ -322,10 +322,10 @@ def _ref_u(lim_rows, x_dir: np.ndarray, x_g: np.ndarray) -> float:
     return float(u.min()) if len(u) else math.inf
 
 
-def _pack(rows) -> tuple:
+def _pack(rows, n: int) -> tuple:
     """(R (k, n), g (k,), lim (k,), tags) of a list of (row, g, lim, kind, name)."""
     if not rows:
-        return np.zeros((0, 0)), np.zeros(0), np.zeros(0), []
+        return np.zeros((0, n)), np.zeros(0), np.zeros(0), []
     return (np.array([r[0] for r in rows]), np.array([r[1] for r in rows]), np.array([r[2] for r in rows]),
             [(r[3], r[4]) for r in rows])
 
@@ -335,7 +335,7 @@ U_CAP = 1e6
 
 
 def lp_max_u(Aeq: np.ndarray, beq: np.ndarray, lim_rows, u_cap: float):
-    """max u over x = (y, λ, u) with Aeq x = beq, |row·x + g| <= lim, 0 <= u <= u_cap (exact, by vertex enumeration).
+    """Max u over x = (y, λ, u) with Aeq x = beq, |row·x + g| <= lim, 0 <= u <= u_cap (exact, by vertex enumeration).
 
     The equalities are eliminated (x = x_p + N w, N an orthonormal null-space basis); the LP in w (a few
     dimensions: the leg's redundancy plus u) has its optimum at a vertex, so every choice of dim(w) active
@@ -462,7 +462,7 @@ def _bound_of_path(leg: LegSpec, ctrl, path: ReferencePath, model: str) -> FastB
             for x in (x1, x0):
                 x[nvv:nvv + r] = np.linalg.lstsq(lam_cols, beq - Aeq @ x, rcond=None)[0]
         dx = x1 - x0
-        lim_rows = _pack(lim_rows)
+        lim_rows = _pack(lim_rows, len(dx))
         u_r = min(_ref_u(lim_rows, dx, x0), u_v)
         t_ref[k] = math.inf if u_r < 0 else (1 / math.sqrt(u_r) if u_r > 0 else 0.0)
         terms.append((Aeq, beq, lim_rows, u_v, kv, nv_, x0, dx))
@@ -480,15 +480,15 @@ def _bound_of_path(leg: LegSpec, ctrl, path: ReferencePath, model: str) -> FastB
             R, g, lim, tg = lim_rows
             over = np.nonzero(np.abs(R @ x0 + g) > lim)[0]
             bad = tg[int(over[0])] if len(over) else ("torque", None)
-            return FastBound(None, bad[0], bad[1], round(float(path.tau[k]), 6), n, path.ik_residual_m,
+            return FastBound(None, cast(BoundKind, bad[0]), bad[1], round(float(path.tau[k]), 6), n, path.ik_residual_m,
                              REFERENCE_TEXT, model, _r(float(np.max(t_ref))), lps)
-        T = 1 / math.sqrt(u) if u > 0 else 0.0
+        T = 1 / math.sqrt(u) if 0 < u < U_CAP * (1 - 1e-9) else 0.0  # at the cap: no limit binds
         if T > best_T:
             if u >= u_v * (1 - 1e-9):
                 kind, name, active = kv, nv_, [(kv, nv_)]
             else:
                 kind, name = active[0] if active else ("none", None)
-            best_T, arg, active_best = T, (kind, name, float(path.tau[k])), active
+            best_T, arg, active_best = T, (cast(BoundKind, kind or "none"), name, float(path.tau[k])), active
         return T, (None if u <= 0 else (x - x0) / u)
 
     # In decreasing order of the reference's T: a sample can raise the bound only if a feasible point of its

@@ -255,9 +255,11 @@ def _coerce(key: str, raw: Any, default: Any) -> Any:
 
 # -- the work of one estimate (bounds for servers) ---------------------------------------------------
 
-#: Most integration steps (control steps × ``sim_substeps``, summed over the worst-case trial count)
-#: one estimate may need before :func:`check_work` refuses it. The default parameters need 38,000.
+#: Most integration steps (control steps × ``sim_substeps``, summed over its trials) one estimate runs: the
+#: search stops there (status ``work_limit``). The default parameters' estimates take 300-3,000.
 MAX_WORK_STEPS = 1_000_000
+#: :func:`check_work` refuses parameters under which MAX_WORK_STEPS affords fewer full-length trials than this.
+MIN_FULL_TRIALS = 20
 #: Largest memory estimate (:attr:`FastWork.memory_bytes`) :func:`check_work` accepts [bytes].
 MAX_WORK_BYTES = 512 * 1024 * 1024
 _BYTES_PER_SAMPLE_VALUE = 32  #: one Python float kept in a trial's profile tuples [bytes]
@@ -269,9 +271,9 @@ class FastWork:
 
     Attributes:
         steps_per_trial: integration steps of the longest trial, ``ceil(t_max_s / dt_s) · sim_substeps``.
-        max_trials: most trials the search can run (bracketing by ×1.5 from ``t_guess_s``, then
-            bisection down to ``resolution_s``).
-        max_steps: ``steps_per_trial · max_trials``.
+        max_trials: most trials the search can run (the floor's ladder, the scan, the ladder and bisection
+            past the scan cap, the monotone check).
+        max_steps: ``steps_per_trial · max_trials``, at most MAX_WORK_STEPS (where the search stops).
         memory_bytes: estimate of the peak memory of the estimate's arrays and kept profiles [bytes].
     """
 
@@ -314,19 +316,24 @@ def fast_work(params: FastParams, nv: int = 12) -> FastWork:
     samples = math.ceil(n_max * params.resolution_s / max(params.profile_dt_s, params.dt_s)) + 2
     per_trial_kept = samples * ((3 + nv) * _BYTES_PER_SAMPLE_VALUE + 120)
     memory = control * per_step + trials * per_trial_kept
-    return FastWork(steps_per_trial=steps, max_trials=trials, max_steps=steps * trials, memory_bytes=memory)
+    return FastWork(steps_per_trial=steps, max_trials=trials, max_steps=min(steps * trials, MAX_WORK_STEPS),
+                    memory_bytes=memory)
 
 
 def check_work(params: FastParams, nv: int = 12, max_steps: int = MAX_WORK_STEPS,
                max_bytes: int = MAX_WORK_BYTES) -> FastWork:
-    """The :class:`FastWork` of ``params``; raises InvalidInput naming the bound when it exceeds one."""
+    """The :class:`FastWork` of ``params``; raises InvalidInput naming the bound when it exceeds one.
+
+    Refused: parameters under which ``max_steps`` affords fewer than MIN_FULL_TRIALS full-length trials
+    (the search itself stops at ``max_steps``), or whose memory estimate exceeds ``max_bytes``.
+    """
     work = fast_work(params, nv)
     problems = []
-    if work.max_steps > max_steps:
+    if work.steps_per_trial * MIN_FULL_TRIALS > max_steps:
         problems.append(
-            f"up to {work.max_steps:,} integration steps ({work.max_trials} trials × {work.steps_per_trial:,} "
-            f"steps = ceil(t_max_s / dt_s) · sim_substeps); the bound is {max_steps:,} steps per estimate "
-            "(raise dt_s or resolution_s, lower t_max_s or sim_substeps)")
+            f"{MIN_FULL_TRIALS} full-length trials need {work.steps_per_trial * MIN_FULL_TRIALS:,} integration steps "
+            f"({work.steps_per_trial:,} steps per trial = ceil(t_max_s / dt_s) · sim_substeps); the bound is "
+            f"{max_steps:,} steps per estimate (raise dt_s or resolution_s, lower t_max_s or sim_substeps)")
     if work.memory_bytes > max_bytes:
         problems.append(
             f"an estimated {work.memory_bytes / 2**20:,.0f} MiB of memory; the bound is {max_bytes / 2**20:,.0f} MiB "

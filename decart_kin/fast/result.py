@@ -16,7 +16,7 @@ from .params import FastParams
 from .simulate import Saturation, TrialResult
 
 #: Outcome of a FAST search.
-FastStatus = Literal["ok", "at_lower_bound", "no_passing_duration"]
+FastStatus = Literal["ok", "at_lower_bound", "no_passing_duration", "work_limit"]
 #: What limited the fastest failing trial (``none``: the controller's tracking error alone).
 LimitKind = Literal["torque", "velocity", "motor_torque", "motor_velocity", "none"]
 
@@ -178,7 +178,8 @@ class FastResult:
     Attributes:
         leg: label of the leg (``DecARt``, ``DecARt-S``, or the file stem).
         fast_s: FAST [s], the shortest passing duration; None when no duration in the bounds passes.
-        status: ``ok``; ``at_lower_bound`` (t_min_s passes, FAST ≤ t_min_s); ``no_passing_duration``.
+        status: ``ok``; ``at_lower_bound`` (t_min_s passes, FAST ≤ t_min_s); ``no_passing_duration``;
+            ``work_limit`` (the search reached MAX_WORK_STEPS integration steps before a duration passed).
         message: one human-readable sentence about the outcome.
         swing_length_m: L [m]. apex_m: h [m]. stretched_length_m: l [m].
         walking_velocity_mps: L / FAST [m/s] (None without FAST).

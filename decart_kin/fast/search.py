@@ -24,11 +24,11 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from ..errors import InvalidInput, InvalidModelFile
-from .equilibrium import static_state
 from .bound import fast_bound
+from .equilibrium import static_state
 from .geometry import SwingGeometry, geometry_for
 from .leg import LegSpec, leg_for_design, leg_from_urdf
-from .params import FastParams
+from .params import MAX_WORK_STEPS, FastParams
 from .result import FastResult, FastStatus, Limiting, ModelInfo, Trajectory
 from .simulate import TrialResult, TrialRunner, check_cancel
 
@@ -75,6 +75,10 @@ def _check_params(params: FastParams | None) -> FastParams:
     if not isinstance(params, FastParams):
         raise InvalidInput(f"params must be a FastParams, got {type(params).__name__}")
     return params
+
+
+class _WorkLimit(Exception):
+    """The next trial would take the estimate past MAX_WORK_STEPS integration steps."""
 
 
 #: Most grid steps the linear scan takes above the floor before it gives way to a ladder and a bisection.
@@ -178,6 +182,8 @@ def fast_for_leg(leg: LegSpec, params: FastParams | None = None, progress: Progr
     n_floor = floor_index(bound.fast_bound_s, P, n_min, n_max)
     n_est = max(n_floor + 1, round(1.25 * (bound.fast_bound_s or 0.0) / r))  # for the progress fraction only
     trials: dict[int, TrialResult] = {}
+    used = [0]  # integration steps run so far (the work bound: MAX_WORK_STEPS)
+    per_grid = r / P.dt_s * P.sim_substeps
 
     shown = [0.0]
 
@@ -190,20 +196,37 @@ def fast_for_leg(leg: LegSpec, params: FastParams | None = None, progress: Progr
     def trial(n: int) -> bool:
         check_cancel(cancel)
         if n not in trials:
+            if used[0] + math.ceil(n * per_grid - 1e-9) > MAX_WORK_STEPS:
+                raise _WorkLimit
             trials[n] = runner.run(n * r, cancel)
+            used[0] += trials[n].steps * P.sim_substeps
         res = trials[n]
         report(f"T = {res.duration_s:.3f} s {'passed' if res.passed else 'failed'}", max(1.0, n_est - n))
         return res.passed
 
-    lo, hi, capped, n_floor = _canonical_search(trial, n_floor, n_min, n_max)
-    if hi is not None and P.monotone_check_s > 0:
-        for k in range(hi + 1, min(n_max, hi + int(round(P.monotone_check_s / r + 1e-9))) + 1):
-            trial(k)
+    limited = False
+    lo: int | None = None
+    hi: int | None = None
+    capped = False
+    try:
+        lo, hi, capped, n_floor = _canonical_search(trial, n_floor, n_min, n_max)
+        if hi is not None and P.monotone_check_s > 0:
+            for k in range(hi + 1, min(n_max, hi + int(round(P.monotone_check_s / r + 1e-9))) + 1):
+                trial(k)
+    except _WorkLimit:
+        limited = True
     tried = tuple(trials[k] for k in sorted(trials))
     info = model_info(leg, geom, P)
     L = geom.swing_length_m
     status: FastStatus
-    if hi is None:
+    if limited and hi is None:
+        status = "work_limit"
+        fast = None
+        vel = None
+        msg = (f"{leg.name}: the search stopped after {used[0]:,} integration steps (the bound per estimate, "
+               f"{MAX_WORK_STEPS:,}) without a passing duration; raise dt_s or resolution_s")
+        limiting = Limiting.of(trials[max(trials)], None) if trials else Limiting.of(None, None)
+    elif hi is None:
         if lo is None:  # the search above sets lo whenever no duration passed; a real error, kept under -O
             raise RuntimeError("FAST search: no failing duration recorded although none passed")
         status = "no_passing_duration"
