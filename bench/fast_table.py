@@ -1,7 +1,8 @@
 """FAST comparison table: Cassie, GR1T2, G1, T1 (from ../shared/peers), DecARt and DecARt-S.
 
 Every leg under the default start-pose rule and the other one, Cassie also with compliant springs (a column),
-the wall time of each estimate. Writes docs/fast_table.md (markdown) and docs/fast_table.png (bar
+the controller-free bound and FAST/bound. Wall and CPU times are printed and in the JSON line only, so the
+markdown regenerates byte-identically. Writes docs/fast_table.md (markdown) and docs/fast_table.png (bar
 chart of FAST and walking velocity under both rules),
 and, with ``--scan``, checks on every leg that pass/fail is monotone in T with a trial at every
 millisecond of ``--scan-range`` (the finding goes into the markdown). Also measures what makes DecARt-S
@@ -64,8 +65,13 @@ def estimate(leg, params: FastParams) -> dict:
         return {"fast_s": None, "error": str(exc), "estimate_s": round(time.perf_counter() - t0, 3),
                 "cpu_s": round(time.process_time() - c0, 3)}
     lim = res.limiting
+    b = res.bound
     return {
         "fast_s": res.fast_s, "status": res.status, "swing_length_m": round(res.swing_length_m, 4),
+        "fast_bound_s": None if res.fast_bound_s is None else round(res.fast_bound_s, 4),
+        "fast_over_bound": None if res.fast_over_bound is None else round(res.fast_over_bound, 3),
+        "bound_limit": f"{b.kind} {', '.join(b.active) if b.active else (b.joint or '')}".strip(),
+        "bound_at_tau": b.at_tau, "floor_s": res.floor_s,
         "stretched_length_m": round(res.stretched_length_m, 4), "apex_m": round(res.apex_m, 4),
         "walking_velocity_mps": None if res.walking_velocity_mps is None else round(res.walking_velocity_mps, 3),
         "limiting": f"{lim.kind} {lim.joint or ''}".strip(), "trials": len(res.trials),
@@ -140,7 +146,8 @@ def main() -> None:
                            "counterexample_s": bad, "scan_s": round(time.perf_counter() - t1, 1)}
         rows.append(row)
         o = row["other_rule"]
-        print(f"{name:9s} FAST {row['fast_s']} s  L {row['swing_length_m']} m  v {row['walking_velocity_mps']} m/s  "
+        print(f"{name:9s} FAST {row['fast_s']} s  bound {row['fast_bound_s']} s  FAST/bound {row['fast_over_bound']}  "
+              f"L {row['swing_length_m']} m  v {row['walking_velocity_mps']} m/s  "
               f"{row['limiting']}  ({row['estimate_s']} s)  {other}: {o['fast_s'] if o['fast_s'] else o.get('error')}"
               + (f"  scan monotone={row['scan']['monotone']}" if args.scan else ""))
     sens = [] if args.no_sensitivity else sensitivity(params)
@@ -173,10 +180,16 @@ def write_markdown(path: Path, rows, sens, scanned: bool, rule: str, other: str)
              "Cassie: MJCF with its two loop constraints, limits from its `<actuator>` block, springs rigid; "
              "its `springs=compliant` column has the springs free (stiffness and damping of the file), the "
              "static equilibrium start and the motor-side controller (docs/fast.md, \"Compliant springs\").", "",
-             f"| leg | FAST [s] | L [m] | L/FAST [m/s] | limited by | FAST `{other}` [s] | limited by (`{other}`) | "
-             f"change | FAST `springs=compliant` [s] | estimate wall / CPU [s] | stretched l [m] | apex h [m] | "
-             f"hip-pitch limits | model |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "The bound `fast_bound_s` is controller-free: the shortest duration at which the reference swing "
+             "(hip pitch and knee on the foot path, the other joints on the posture target, the redundant joints' "
+             "accelerations free) needs torques and speeds within every limit, by inverse dynamics alone "
+             "(docs/fast.md \"The controller-free bound\"). FAST/bound < 1: the controller passes by saturating "
+             "that limit for a few ms within the 0.1 m/s tolerance.", "",
+             f"| leg | FAST [s] | bound [s] | FAST/bound | bound set by | L [m] | L/FAST [m/s] | limited by | "
+             f"FAST `{other}` [s] | limited by (`{other}`) | "
+             f"change | FAST `springs=compliant` [s] | trials | stretched l [m] | "
+             f"apex h [m] | hip-pitch limits | model |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         o = r["other_rule"]
         if o["fast_s"] is not None and r["fast_s"] is not None:
@@ -188,25 +201,41 @@ def write_markdown(path: Path, rows, sens, scanned: bool, rule: str, other: str)
             o_lim = (o.get("error") or o.get("reason") or "")[:140].replace("|", "/")
         comp = r.get("compliant")
         c_fast = "no springs" if comp is None else (_f(comp.get("fast_s")) if comp.get("fast_s") else "none passes")
-        lines.append(f"| {r['leg']} | {_f(r['fast_s'])} | {r['swing_length_m']:.3f} | "
+        lines.append(f"| {r['leg']} | {_f(r['fast_s'])} | {_f(r['fast_bound_s'], '.4f')} | "
+                     f"{_f(r['fast_over_bound'], '.3f')} | {r['bound_limit']} | {r['swing_length_m']:.3f} | "
                      f"{_f(r['walking_velocity_mps'])} | "
-                     f"{r['limiting']} | {o_fast} | {o_lim} | {change} | {c_fast} | "
-                     f"{r['estimate_s']:.2f} / {r['cpu_s']:.2f} | "
+                     f"{r['limiting']} | {o_fast} | {o_lim} | {change} | {c_fast} | {r['trials']} | "
                      f"{r['stretched_length_m']:.3f} | {r['apex_m']:.3f} | {r['hip_pitch_limits']} | {r['source']} |")
+    names = {"Cassie": "Agility Cassie (loops, rigid springs)", "GR1T2": "Fourier GR1T2", "G1": "Unitree G1",
+             "T1": "Booster T1"}
+    lines += ["", "## The README's table", "",
+              f"| leg | FAST [s] | bound [s] | FAST/bound | L [m] | L/FAST [m/s] | limited by | FAST `{other}` [s] |",
+              "|---|---|---|---|---|---|---|---|"]
+    order = ["DecARt", "DecARt-S", "Cassie", "GR1T2", "G1", "T1"]
+    for r in sorted(rows, key=lambda r: order.index(r["leg"]) if r["leg"] in order else len(order)):
+        o = r["other_rule"]
+        o_fast = f"{o['fast_s']:.3f}" if o.get("fast_s") is not None else ("refused" if o.get("error") else "none")
+        lines.append(f"| {names.get(r['leg'], r['leg'])} | {_f(r['fast_s'])} | {_f(r['fast_bound_s'], '.4f')} | "
+                     f"{_f(r['fast_over_bound'], '.3f')} | {r['swing_length_m']:.3f} | "
+                     f"{_f(r['walking_velocity_mps'], '.2f')} | {r['limiting']} | {o_fast} |")
+        c = r.get("compliant")
+        if c is not None:
+            lines.append(f"| Agility Cassie, `springs=compliant` | {_f(c.get('fast_s'))} | "
+                         f"{_f(c.get('fast_bound_s'), '.4f')} (twin) | {_f(c.get('fast_over_bound'), '.3f')} | "
+                         f"{c.get('swing_length_m', 0):.3f} | {_f(c.get('walking_velocity_mps'), '.2f')} | "
+                         f"{c.get('limiting', '–')} | – |")
     cassie = next((r for r in rows if "compliant" in r), None)
     if cassie is not None:
         c = cassie["compliant"]
         lines += ["", "## Cassie: rigid and compliant springs, loop residuals", "",
-                  "| springs | FAST [s] | L/FAST [m/s] | limited by | max loop residual [m] | "
-                  "estimate wall / CPU [s] | note |",
+                  "| springs | FAST [s] | bound [s] | L/FAST [m/s] | limited by | max loop residual [m] | note |",
                   "|---|---|---|---|---|---|---|",
-                  f"| rigid (default) | {_f(cassie['fast_s'])} | {_f(cassie['walking_velocity_mps'])} | "
-                  f"{cassie['limiting']} | {_f(cassie['max_loop_residual_m'], '.2e')} | "
-                  f"{cassie['estimate_s']:.2f} / {cassie['cpu_s']:.2f} | |",
-                  f"| compliant | {_f(c.get('fast_s'))} | {_f(c.get('walking_velocity_mps'))} | "
-                  f"{c.get('limiting', '–')} | "
-                  f"{_f(c.get('max_loop_residual_m'), '.2e')} | {c['estimate_s']:.2f} / {c['cpu_s']:.2f} | "
-                  f"{_compliant_note(c)} |"]
+                  f"| rigid (default) | {_f(cassie['fast_s'])} | {_f(cassie['fast_bound_s'], '.4f')} | "
+                  f"{_f(cassie['walking_velocity_mps'])} | "
+                  f"{cassie['limiting']} | {_f(cassie['max_loop_residual_m'], '.1e')} | |",
+                  f"| compliant | {_f(c.get('fast_s'))} | {_f(c.get('fast_bound_s'), '.4f')} (springs-locked twin) | "
+                  f"{_f(c.get('walking_velocity_mps'))} | {c.get('limiting', '–')} | "
+                  f"{_f(c.get('max_loop_residual_m'), '.1e')} | {_compliant_note(c)} |"]
     if scanned:
         lines += ["", "## Monotonicity of pass/fail in T (a trial at every 1 ms)", "",
                   "| leg | range [s] | trials | monotone | first passing T [s] | counterexample |",

@@ -62,6 +62,8 @@ def results_table(results: Mapping[Any, FastResult | None], status: Mapping[Any,
         ("swing L [m]", lambda r: r.swing_length_m, ".3f"),
         ("apex [m]", lambda r: r.apex_m, ".3f"),
         ("L/FAST [m/s]", lambda r: r.walking_velocity_mps, ".2f"),
+        ("bound [s] (no controller)", lambda r: r.fast_bound_s, ".4f"),
+        ("FAST / bound", lambda r: r.fast_over_bound, ".3f"),
     )
     lines = ["| | " + " | ".join(cols) + " |", "|---|" + "---|" * len(cols)]
     for label, get, spec in rows:
@@ -71,7 +73,30 @@ def results_table(results: Mapping[Any, FastResult | None], status: Mapping[Any,
     lines.append("")
     lines.append("**Limiting factor** (what made the fastest failing trial fail): " + "; ".join(
         f"{c}: {limiting_text(results[c])}" for c in cols) + ".")
+    pairs = [f"{c}: {non_monotone_text(results[c])}" for c in cols
+             if results[c] is not None and results[c].non_monotone]  # type: ignore[union-attr]
+    if pairs:
+        lines.append("**Non-monotone** (a pass, then a longer duration that fails): " + "; ".join(pairs) + ".")
     return "\n".join(lines)
+
+
+def non_monotone_text(result: FastResult | None) -> str:
+    """The non-monotone pairs of a result ("0.135 s ✓ / 0.136 s ✗, ..."), or '' without any."""
+    if result is None:
+        return ""
+    return ", ".join(f"{a:.3f} s ✓ / {b:.3f} s ✗" for a, b in result.non_monotone)
+
+
+def bound_note(result: FastResult | None) -> str:
+    """The bound beside FAST, and any non-monotone pairs, for the chart's note (markdown)."""
+    if result is None or result.bound is None:
+        return ""
+    b = "none (gravity alone exceeds a limit)" if result.fast_bound_s is None else f"{result.fast_bound_s:.4f} s"
+    ratio = "" if result.fast_over_bound is None else f", FAST/bound {result.fast_over_bound:.3f}"
+    out = f" Controller-free bound {b}{ratio} ({result.bound.kind} {', '.join(result.bound.active)})."
+    if result.non_monotone:
+        out += f" Non-monotone: {non_monotone_text(result)}."
+    return out
 
 
 def trial_lines(trials: Mapping[LegName, Sequence[str]]) -> str:

@@ -18,7 +18,7 @@ from decart_kin.fast.plot import limit_chart
 
 from .events import LEGS, AnimationStopped, FastFinished, FastUpdated, FastWanted, LegName
 from .fast_chart import charts
-from .fast_format import limiting_text, results_table, trial_lines
+from .fast_format import bound_note, limiting_text, results_table, trial_lines
 from .fast_replay import REPLAY_SPEEDS, FastReplay
 from .fast_robot import RobotRow
 from .fast_runs import FastRuns
@@ -136,7 +136,8 @@ class FastPanel:
             fast = "–" if result.fast_s is None else f"{result.fast_s:.3f} s"
             self.chart_note.content = (
                 f"**{result.leg}**: FAST {fast}; limit: {limiting_text(result)}{span}. "
-                "Solid: the fastest passing trial, dashed: the first failing one, thick: saturated; 1 = the limit.")
+                "Solid: the fastest passing trial, dashed: the first failing one, thick: saturated; 1 = the limit."
+                + bound_note(result))
             with self._chart_folder:
                 for u in charts(limit_chart(result)):
                     self.charts.append(self.s.gui.add_uplot(

@@ -113,6 +113,20 @@ def _table(res) -> None:
     fast = "none" if res.fast_s is None else f"{res.fast_s:.3f} s"
     vel = "-" if res.walking_velocity_mps is None else f"{res.walking_velocity_mps:.2f} m/s"
     print(f"{res.leg}: FAST {fast}  L {res.swing_length_m:.3f} m  apex {res.apex_m:.3f} m  walking velocity {vel}")
+    b = res.bound
+    if b is not None:
+        bound = "none (gravity alone exceeds a limit)" if res.fast_bound_s is None else f"{res.fast_bound_s:.4f} s"
+        ratio = "" if res.fast_over_bound is None else f"  FAST/bound {res.fast_over_bound:.3f}"
+        where = "" if b.at_tau is None else f" at t/T = {b.at_tau:.2f}"
+        by = ", ".join(b.active) if b.active else (b.joint or "")
+        print(f"bound (controller-free, reference by inverse dynamics): {bound}{ratio}  "
+              f"set by {b.kind} {by}{where}".rstrip())
+        floor = "-" if res.floor_s is None else f"{res.floor_s:.3f} s"
+        print(f"search floor {floor}: every duration from it up to FAST failed"
+              + ("; the scan was capped (bisection above it)" if res.scan_capped else ""))
+    if res.non_monotone:
+        pairs = ", ".join(f"{a:.3f} passes / {b_:.3f} fails" for a, b_ in res.non_monotone)
+        print(f"non-monotone pairs: {pairs}")
     if lim.joint and lim.first_s is not None and lim.trial_duration_s is not None:
         print(f"limiting: {lim.kind} of {lim.joint} from t = {lim.first_s:.3f} s "
               f"({lim.steps} steps) in the {lim.trial_duration_s:.3f} s trial")
