@@ -131,12 +131,12 @@ def legacy_search(leg, params: FastParams, runner_cls) -> tuple[float | None, li
 
 
 def cold(fn):
-    """(result, wall time [s]) of ``fn()`` after emptying the caches (garbage collected first)."""
+    """(result, wall time [s], CPU time [s]) of ``fn()`` after emptying the caches (garbage collected first)."""
     clear_caches()
     gc.collect()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     out = fn()
-    return out, time.perf_counter() - t0
+    return out, time.perf_counter() - t0, time.process_time() - c0
 
 
 def us_per_step(runner_cls, leg, params, T=1.0, repeat=3):
@@ -210,17 +210,20 @@ def main() -> None:
         fast_for_leg(leg, params)
     print(f"load average before: {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}")
     print(f"{'leg':9s} {'FAST':>6s} {'bound':>7s} {'ref FAST':>8s} {'ours [ms]':>9s} {'ref [ms]':>9s} {'speedup':>7s} "
+          f"{'CPU ours':>8s} {'CPU ref':>8s} {'speedup':>7s} "
           f"{'trials':>6s} {'ref trials':>10s} {'ref@ours':>9s} {'us/step':>7s} {'floor':>6s}")
     for name, load in legs.items():
-        ours_t, ref_t, ref_same_t = [], [], []
+        ours_t, ref_t, ref_same_t, ours_c, ref_c = [], [], [], [], []
         res = ref = None
         for _ in range(args.repeat):
-            res, t = cold(lambda load=load: fast_for_leg(load(), params))
+            res, t, c = cold(lambda load=load: fast_for_leg(load(), params))
             ours_t.append(t)
+            ours_c.append(c)
             if name == "Cassie":
                 continue
-            ref, t = cold(lambda load=load: legacy_search(load(), params, ReferenceRunner))
+            ref, t, c = cold(lambda load=load: legacy_search(load(), params, ReferenceRunner))
             ref_t.append(t)
+            ref_c.append(c)
         if res is None:
             continue
         leg = load()
@@ -229,23 +232,25 @@ def main() -> None:
                 runner = ReferenceRunner(leg, geometry_for(leg, params), params)
                 return [runner.run(t.duration_s).passed for t in res.trials]
 
-            verdicts, t = cold(same)
-            ref_same_t.append(t)
+            verdicts, t, c = cold(same)
+            ref_same_t.append(c)
             agree = verdicts == [t.passed for t in res.trials]
         us = us_per_step(TrialRunner, leg, params) if not leg.loops else None
         fl = floor_us(leg, params) if not leg.loops else None
         est, est_ref = statistics.median(ours_t), (statistics.median(ref_t) if ref_t else None)
+        cpu, cpu_ref = statistics.median(ours_c), (statistics.median(ref_c) if ref_c else None)
         row = {"fast_s": res.fast_s, "fast_bound_s": res.fast_bound_s, "trials": len(res.trials),
                "steps": sum(t.steps for t in res.trials), "cold_estimate_s": round(est, 4),
-               "cold_estimate_runs_s": [round(t, 4) for t in ours_t]}
-        if est_ref is not None and ref is not None:
+               "cold_estimate_cpu_s": round(cpu, 4), "cold_estimate_runs_s": [round(t, 4) for t in ours_t]}
+        if est_ref is not None and cpu_ref is not None and ref is not None:
             row.update({"reference_fast_s": ref[0], "same_result": ref[0] == res.fast_s,
                         "reference_trials": len(ref[1]), "reference_cold_estimate_s": round(est_ref, 4),
+                        "reference_cold_estimate_cpu_s": round(cpu_ref, 4),
                         "reference_cold_runs_s": [round(t, 4) for t in ref_t],
-                        "speedup_cold": round(est_ref / est, 2),
-                        "reference_on_our_trials_s": round(ref_same_t[0], 4),
+                        "speedup_cold": round(est_ref / est, 2), "speedup_cold_cpu": round(cpu_ref / cpu, 2),
+                        "reference_on_our_trials_cpu_s": round(ref_same_t[0], 4),
                         "reference_on_our_trials_same_verdicts": agree,
-                        "speedup_at_equal_trials": round(ref_same_t[0] / est, 2)})
+                        "speedup_at_equal_trials_cpu": round(ref_same_t[0] / cpu, 2)})
         if us is not None:
             row.update({"us_per_step": round(us, 1), "floor_us_per_step": round(fl, 1),
                         "us_per_step_over_floor": round(us / fl, 2)})
@@ -253,8 +258,10 @@ def main() -> None:
         print(f"{name:9s} {res.fast_s:6.3f} {res.fast_bound_s or 0:7.4f} "
               f"{(ref[0] if ref else float('nan')) or float('nan'):8.3f} {est * 1e3:9.1f} "
               f"{(est_ref or float('nan')) * 1e3:9.1f} {row.get('speedup_cold', float('nan')):7.2f} "
+              f"{cpu * 1e3:8.1f} {(cpu_ref or float('nan')) * 1e3:8.1f} "
+              f"{row.get('speedup_cold_cpu', float('nan')):7.2f} "
               f"{len(res.trials):6d} {row.get('reference_trials', 0):10d} "
-              f"{row.get('speedup_at_equal_trials', float('nan')):9.2f} {us or float('nan'):7.1f} "
+              f"{row.get('speedup_at_equal_trials_cpu', float('nan')):9.2f} {us or float('nan'):7.1f} "
               f"{fl or float('nan'):6.1f}" + ("" if row.get("same_result", True) else "  MISMATCH"))
     load1 = os.getloadavg()
     print(f"load average after: {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")

@@ -60,6 +60,27 @@ def ranking(fast: dict[str, float | None]) -> list[str]:
     return sorted(order, key=lambda n: (fast[n] is None, fast[n] or 0.0, order.index(n)))
 
 
+def _ties_only(r: dict, ref: dict) -> bool:
+    """True when ``r`` orders every pair of legs as ``ref`` does or ties them."""
+    f, g = r["fast_s"], ref["fast_s"]
+    names = list(f)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            if None in (f[a], f[b], g[a], g[b]):
+                continue
+            if (f[a] - f[b]) * (g[a] - g[b]) < 0:
+                return False
+    return True
+
+
+def ranking_text(names: list[str], fast: dict[str, float | None]) -> str:
+    """``A < B = C``: the ranking with ties (equal FAST at the resolution) shown as ``=``."""
+    out = names[0]
+    for a, b in zip(names, names[1:], strict=False):
+        out += f" {'=' if fast[a] == fast[b] else '<'} {b}"
+    return out
+
+
 def gains_table() -> dict:
     """Part 1: FAST of every leg under every gain set, the rankings, and the bounds."""
     base = FastParams()
@@ -76,8 +97,9 @@ def gains_table() -> dict:
             bounds[name] = res.fast_bound_s
         rows.append({"gains": label, "params": changes, "fast_s": fast, "ranking": ranking(fast)})
     ref = rows[0]
-    for r in rows:
-        r["same_ranking"] = r["ranking"] == ref["ranking"]
+    for r in rows:  # a tie broken the other way is no change of ranking
+        r["same_ranking"] = ranking_text(r["ranking"], r["fast_s"]).replace("=", "<") == \
+            ranking_text(ref["ranking"], ref["fast_s"]).replace("=", "<") or _ties_only(r, ref)
         r["change_pct"] = {n: (None if r["fast_s"][n] is None or ref["fast_s"][n] is None
                                else round(100 * (r["fast_s"][n] / ref["fast_s"][n] - 1), 1)) for n in order}
     spread = {n: round(100 * (max(r["fast_s"][n] for r in rows) / min(r["fast_s"][n] for r in rows) - 1), 1)
@@ -92,7 +114,7 @@ def gains_table() -> dict:
         for n in order:
             f, c = r["fast_s"][n], r["change_pct"][n]
             cells.append("–" if f is None else (f"{f:.3f}" if r is ref else f"{f:.3f} ({c:+.1f} %)"))
-        print(f"| {r['gains']} | " + " | ".join(cells) + f" | {' < '.join(r['ranking'])} | "
+        print(f"| {r['gains']} | " + " | ".join(cells) + f" | {ranking_text(r['ranking'], r['fast_s'])} | "
               f"{'yes' if r['same_ranking'] else '**no**'} |")
     print("| spread max/min − 1 | " + " | ".join(f"{spread.get(n, 0):.1f} %" for n in order) + " | | |")
     return {"legs": order, "bounds_s": bounds, "rows": rows, "spread_pct": spread,

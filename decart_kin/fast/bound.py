@@ -448,9 +448,12 @@ def _bound_of_path(leg: LegSpec, ctrl, path: ReferencePath, model: str) -> FastB
     n = len(path.tau)
     nvv = leg.model.nv
     names = list(leg.joint_names)
-    terms = []
-    t_ref = np.empty(n)
-    for k in range(n):
+    terms: dict[int, tuple] = {}
+
+    def term(k: int) -> tuple:
+        """(Aeq, beq, packed rows, u_v, speed kind, speed name, x0, dx) of sample k, and its t_ref."""
+        if k in terms:
+            return terms[k]
         Aeq, beq, lim_rows, speeds, a, Jr = _sample_terms(leg, ctrl, path, k, names)
         u_v, kv, nv_ = _speed_cap(speeds)
         r = Jr.shape[0]
@@ -462,10 +465,16 @@ def _bound_of_path(leg: LegSpec, ctrl, path: ReferencePath, model: str) -> FastB
             for x in (x1, x0):
                 x[nvv:nvv + r] = np.linalg.lstsq(lam_cols, beq - Aeq @ x, rcond=None)[0]
         dx = x1 - x0
-        lim_rows = _pack(lim_rows, len(dx))
-        u_r = min(_ref_u(lim_rows, dx, x0), u_v)
-        t_ref[k] = math.inf if u_r < 0 else (1 / math.sqrt(u_r) if u_r > 0 else 0.0)
-        terms.append((Aeq, beq, lim_rows, u_v, kv, nv_, x0, dx))
+        packed = _pack(lim_rows, len(dx))
+        u_r = min(_ref_u(packed, dx, x0), u_v)
+        t = math.inf if u_r < 0 else (1 / math.sqrt(u_r) if u_r > 0 else 0.0)
+        terms[k] = (Aeq, beq, packed, u_v, kv, nv_, x0, dx, t)
+        return terms[k]
+
+    if not leg.loops and all(leg.actuated_v) and not hasattr(ctrl, "motor_map"):
+        t_ref = _tree_reference_T(ctrl, path)  # the same closed form, all samples at once
+    else:
+        t_ref = np.array([term(k)[8] for k in range(n)])
     best_T = 0.0
     arg: tuple[BoundKind, str | None, float | None] = ("none", None, None)
     active_best: list = []
@@ -473,7 +482,7 @@ def _bound_of_path(leg: LegSpec, ctrl, path: ReferencePath, model: str) -> FastB
 
     def solve(k: int) -> tuple[float, np.ndarray | None] | FastBound:
         nonlocal best_T, arg, active_best, lps
-        Aeq, beq, lim_rows, u_v, kv, nv_, x0, dx = terms[k]
+        Aeq, beq, lim_rows, u_v, kv, nv_, x0, dx, _ = term(k)
         u, x, active = lp_max_u(Aeq, beq, lim_rows, min(u_v, U_CAP))
         lps += 1
         if u < 0 or x is None:
@@ -500,7 +509,7 @@ def _bound_of_path(leg: LegSpec, ctrl, path: ReferencePath, model: str) -> FastB
             break
         if dirs:
             near = min(dirs, key=lambda j: abs(j - k))
-            Aeq, beq, lim_rows, u_v, _, _, x0, dx = terms[k]
+            Aeq, beq, lim_rows, u_v, _, _, x0, dx, _ = term(k)
             _, sv, Vt = np.linalg.svd(Aeq)
             N = Vt[int(np.sum(sv > 1e-10 * max(1.0, float(sv.max())))):].T
             cand = dx + N @ (N.T @ (dirs[near] - dx))
@@ -515,6 +524,22 @@ def _bound_of_path(leg: LegSpec, ctrl, path: ReferencePath, model: str) -> FastB
     return FastBound(_r(best_T), arg[0], arg[1], None if arg[2] is None else round(arg[2], 6), n,
                      path.ik_residual_m, REFERENCE_TEXT, model, _r(float(np.max(t_ref))), lps,
                      tuple(dict.fromkeys(nm for _, nm in active_best if nm)))
+
+
+def _tree_reference_T(ctrl, path: ReferencePath) -> np.ndarray:
+    """(N,) T of the reference's own accelerations at each sample of a tree leg (the closed form, batched)."""
+    lim = np.where(np.asarray(ctrl.tau_max, float) >= BIG, np.inf, ctrl.tau_max)
+    vmax = np.where(np.asarray(ctrl.v_max, float) >= BIG, np.inf, ctrl.v_max)
+    b = np.einsum("kij,kj->ki", path.M, path.ddq) + path.c  # type: ignore[arg-type]
+    g = path.g
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u_t = np.where((b != 0) & np.isfinite(lim), (lim - np.sign(b) * g) / np.abs(b), np.inf).min(axis=1)
+        u_v = np.where((path.dq != 0) & np.isfinite(vmax), (vmax / np.abs(path.dq)) ** 2, np.inf).min(axis=1)
+    u = np.minimum(u_t, u_v)
+    bad = np.any(np.abs(g) > lim * (1 + 1e-12), axis=1)  # type: ignore[arg-type]
+    with np.errstate(divide="ignore"):
+        T = np.where(u > 0, 1 / np.sqrt(u), 0.0)
+    return np.where(bad, np.inf, T)
 
 
 def _r(T: float) -> float | None:
