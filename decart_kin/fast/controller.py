@@ -140,6 +140,7 @@ class TaskSpaceQP:
         self.vector_space = m.nq == m.nv
         self.zero_v = np.zeros(nv)
         self.eye = np.eye(nv)
+        self._wp_eye = params.posture_weight * self.eye
         self._lwa = pin.LOCAL_WORLD_ALIGNED
         self._world = pin.Convention.WORLD
         self._solved = proxqp.QPSolverOutput.PROXQP_SOLVED
@@ -212,8 +213,15 @@ class TaskSpaceQP:
         dq = (qp_ref - q) if self.vector_space else pin.difference(m, q, qp_ref)
         a_post = P.posture_kp * dq - P.posture_kd * v
         wf, wp = P.foot_weight, P.posture_weight
-        H = wf * (J.T @ J) + wp * self.eye
-        g = -wf * (J.T @ (a_des - drift)) - wp * a_post
+        JT = J.T
+        if wf == 1.0:  # the default: the same values with fewer array operations
+            H = JT @ J
+            H += self._wp_eye
+            g = JT @ (drift - a_des)
+            g -= wp * a_post
+        else:
+            H = wf * (JT @ J) + wp * self.eye
+            g = -wf * (JT @ (a_des - drift)) - wp * a_post
         Jr = dr = al = None
         if self.w_rot > 0:
             Jr = self.J6[3:]
@@ -226,8 +234,10 @@ class TaskSpaceQP:
         ub = (self.v_max - v) / dt
         if P.position_limits and self.vector_space:
             # brake before a range end: v_next within ±sqrt(2 a_brake gap), and never cross it in one step
-            lb = np.maximum(lb, (self.q_min - q - v * dt) / (dt * dt))
-            ub = np.minimum(ub, (self.q_max - q - v * dt) / (dt * dt))
+            vdt = v * dt
+            dt2 = dt * dt
+            lb = np.maximum(lb, (self.q_min - q - vdt) / dt2)
+            ub = np.minimum(ub, (self.q_max - q - vdt) / dt2)
             if self.brake:
                 two_a = 2.0 * P.position_brake_radps2
                 lb = np.maximum(lb, (-np.sqrt(two_a * np.maximum(q - self.q_min, 0.0)) - v) / dt)
@@ -249,9 +259,13 @@ class TaskSpaceQP:
             x, info = self._posv(pb.H, -pb.g)[1:]
             if info == 0:
                 tau = pb.M @ x + pb.h
-                lo, hi = -self.tau_max - self.eps, self.tau_max + self.eps
-                if ((tau >= lo).all() and (tau <= hi).all() and (x >= pb.lb - self.eps).all()
-                        and (x <= pb.ub + self.eps).all()):
+                e = self.eps
+                if e == 0.0:  # the same test with fewer array operations (|τ| <= τ_max ⇔ -τ_max <= τ <= τ_max)
+                    inside = bool((np.abs(tau) <= self.tau_max).all() and (x >= pb.lb).all() and (x <= pb.ub).all())
+                else:
+                    inside = bool((tau >= -self.tau_max - e).all() and (tau <= self.tau_max + e).all()
+                                  and (x >= pb.lb - e).all() and (x <= pb.ub + e).all())
+                if inside:
                     return QPSolution(x, tau, False, True, 0)
         if (pb.lb <= pb.ub).all():
             ok = self._warm_solve(qp, self._init, pb.H, pb.g, None, None, pb.C, pb.l, pb.u, pb.lb, pb.ub)

@@ -356,10 +356,9 @@ class TrialRunner:
             ("torque", abs_tau, tau_max), ("velocity", abs_v, ctrl.v_max))
         for kind, absx, lim in kinds:
             hit = absx >= lim * (1 - 1e-4)
-            for i in range(nv):
+            for i in np.nonzero(hit.any(axis=0) & (lim < BIG))[0]:  # only the joints that reached a limit
                 ks = np.nonzero(hit[:, i])[0]
-                if len(ks) and lim[i] < BIG:
-                    sats.append(Saturation(kind, self.names[i], round(ks[0] * dt, 9), round(ks[-1] * dt, 9), len(ks)))
+                sats.append(Saturation(kind, self.names[i], round(ks[0] * dt, 9), round(ks[-1] * dt, 9), len(ks)))
         if rods and steps:
             sats += self._motor_saturations(MU[:steps], MV[:steps], Q, dt)
         sats.sort(key=lambda x: (-x.steps, x.first_s))
