@@ -18,9 +18,11 @@ geometry; the figure is the wall time of the whole estimate, median of ``--repea
 * **reference, our trials**: the reference runner on exactly the durations our search tried (what the
   runner alone buys at equal trials).
 
-Also the per-step floor: the Pinocchio + proxsuite calls one control step needs (forward kinematics,
-Jacobian, classical acceleration, crba, nle, one proxsuite solve, a Cholesky solve) timed alone, against
-our µs per step. Last line: one JSON object of the figures, with the load average.
+Also the per-step floor (CPU µs): the Pinocchio calls one control step needs (forward kinematics with
+the Jacobians and the classical acceleration, crba, nle) and its two Cholesky solves, timed alone, and
+one warm-started proxsuite solve on a saturated step (steps at a limit add it), against our CPU µs per
+step. Wall times are in the table too; on a machine shared with other work the CPU times are the
+figures to compare. Last line: one JSON object of the figures, with the load average.
 
 Usage: python bench/fast_bench.py [--repeat N] [--cassie]
 """
@@ -140,22 +142,29 @@ def cold(fn):
 
 
 def us_per_step(runner_cls, leg, params, T=1.0, repeat=3):
-    """Microseconds per control step of one trial of duration T [s] (best of ``repeat``)."""
+    """CPU µs per control step of one trial of duration T [s] (best of ``repeat``)."""
     runner = runner_cls(leg, geometry_for(leg, params), params)
     runner.run(0.02)  # warm up
     best = float("inf")
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         res = runner.run(T)
-        best = min(best, (time.perf_counter() - t0) / res.steps * 1e6)
+        best = min(best, (time.process_time() - t0) / res.steps * 1e6)
     return best
 
 
-def floor_us(leg, params, n: int = 300) -> float:
-    """µs of the Pinocchio + proxsuite calls of one control step alone (the per-step floor), best of 3 × n."""
+def floor_us(leg, params, n: int = 300) -> tuple[float, float]:
+    """The per-step floor, CPU µs: (the Pinocchio calls of a step and its Cholesky solves, one proxsuite solve).
+
+    A step whose unconstrained minimiser meets the limits (most steps) needs forward kinematics with the
+    Jacobians and the classical foot acceleration, ``crba``, ``nle`` and two Cholesky solves (the QP's
+    minimiser, the simulation's M⁻¹(τ − h)); a step at a limit (lift-off of a fast swing) adds one
+    warm-started proxsuite solve, timed here on a real saturated step of the leg's controller.
+    """
     import pinocchio as pin
-    from proxsuite import proxqp
     from scipy.linalg import lapack
+
+    from decart_kin.fast.search import default_runner
 
     m = leg.model
     d = m.createData()
@@ -165,15 +174,12 @@ def floor_us(leg, params, n: int = 300) -> float:
     z = np.zeros(m.nv)
     fid = leg.foot_frame_id
     lwa = pin.LOCAL_WORLD_ALIGNED
-    qp = proxqp.dense.QP(m.nv, 0, m.nv, True)
-    qp.settings.eps_abs = params.qp_eps_abs
-    qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-    H = np.eye(m.nv)
-    big = np.full(m.nv, 1e20)
-    first = True
-    best = math.inf
+    best_calls = best_qp = math.inf
+    runner = default_runner(leg)(leg, g, params)
+    ctrl = runner.ctrl
+    pb = ctrl.build(q, z, g.p_start, z[:3], 400.0 * (g.p_end - g.p_start))  # a saturating lift-off
     for _ in range(3):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         for _ in range(n):
             pin.forwardKinematics(m, d, q, v, z)
             pin.computeJointJacobians(m, d)
@@ -182,15 +188,15 @@ def floor_us(leg, params, n: int = 300) -> float:
             pin.getFrameClassicalAcceleration(m, d, fid, lwa)
             M = pin.crba(m, d, q, pin.Convention.WORLD)
             h = pin.nle(m, d, q, v)
-            if first:
-                qp.init(H, h, None, None, M, -big, big, -big, big)
-                first = False
-            else:
-                qp.update(H, h, None, None, M, -big, big, -big, big, update_preconditioner=False)
-            qp.solve()
             lapack.dposv(M, h)
-        best = min(best, (time.perf_counter() - t0) / n * 1e6)
-    return best
+            lapack.dposv(M, h)
+        best_calls = min(best_calls, (time.process_time() - t0) / n * 1e6)
+        t0 = time.process_time()
+        for i in range(n):
+            ctrl._warm_solve(ctrl._qp, ctrl._init or i > 0, pb.H, pb.g, None, None, pb.C, pb.l, pb.u, pb.lb, pb.ub)
+            ctrl._init = True
+        best_qp = min(best_qp, (time.process_time() - t0) / n * 1e6)
+    return best_calls, best_qp
 
 
 def main() -> None:
@@ -211,7 +217,7 @@ def main() -> None:
     print(f"load average before: {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}")
     print(f"{'leg':9s} {'FAST':>6s} {'bound':>7s} {'ref FAST':>8s} {'ours [ms]':>9s} {'ref [ms]':>9s} {'speedup':>7s} "
           f"{'CPU ours':>8s} {'CPU ref':>8s} {'speedup':>7s} "
-          f"{'trials':>6s} {'ref trials':>10s} {'ref@ours':>9s} {'us/step':>7s} {'floor':>6s}")
+          f"{'trials':>6s} {'ref trials':>10s} {'ref@ours':>9s} {'us/step':>7s} {'floor':>6s} {'+QP':>6s}")
     for name, load in legs.items():
         ours_t, ref_t, ref_same_t, ours_c, ref_c = [], [], [], [], []
         res = ref = None
@@ -236,7 +242,7 @@ def main() -> None:
             ref_same_t.append(c)
             agree = verdicts == [t.passed for t in res.trials]
         us = us_per_step(TrialRunner, leg, params) if not leg.loops else None
-        fl = floor_us(leg, params) if not leg.loops else None
+        fl, fl_qp = floor_us(leg, params) if not leg.loops else (None, None)
         est, est_ref = statistics.median(ours_t), (statistics.median(ref_t) if ref_t else None)
         cpu, cpu_ref = statistics.median(ours_c), (statistics.median(ref_c) if ref_c else None)
         row = {"fast_s": res.fast_s, "fast_bound_s": res.fast_bound_s, "trials": len(res.trials),
@@ -252,7 +258,8 @@ def main() -> None:
                         "reference_on_our_trials_same_verdicts": agree,
                         "speedup_at_equal_trials_cpu": round(ref_same_t[0] / cpu, 2)})
         if us is not None:
-            row.update({"us_per_step": round(us, 1), "floor_us_per_step": round(fl, 1),
+            row.update({"cpu_us_per_step": round(us, 1), "floor_calls_cpu_us": round(fl, 1),
+                        "floor_proxsuite_solve_cpu_us": round(fl_qp, 1),
                         "us_per_step_over_floor": round(us / fl, 2)})
         figures[name] = row
         print(f"{name:9s} {res.fast_s:6.3f} {res.fast_bound_s or 0:7.4f} "
@@ -262,7 +269,8 @@ def main() -> None:
               f"{row.get('speedup_cold_cpu', float('nan')):7.2f} "
               f"{len(res.trials):6d} {row.get('reference_trials', 0):10d} "
               f"{row.get('speedup_at_equal_trials_cpu', float('nan')):9.2f} {us or float('nan'):7.1f} "
-              f"{fl or float('nan'):6.1f}" + ("" if row.get("same_result", True) else "  MISMATCH"))
+              f"{fl or float('nan'):6.1f} {fl_qp or float('nan'):6.1f}"
+              + ("" if row.get("same_result", True) else "  MISMATCH"))
     load1 = os.getloadavg()
     print(f"load average after: {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")
     print(json.dumps({"bench": "fast", "params": "defaults", "mode": "cold, model loading included",

@@ -149,7 +149,8 @@ def main() -> None:
     print(f"rule: start_foot={FastParams().start_foot} (default); load average before: {load0}")
     gains = gains_table()
     other = other_table() if args.other else []
-    print(json.dumps({"bench": "fast_sensitivity", "default_rule": FastParams().start_foot, "gains": gains,
+    print(json.dumps({"bench": "fast_sensitivity", "default_rule": FastParams().start_foot, "rows": gains["rows"],
+                      "gains": gains,
                       "other": other, "wall_s": round(time.perf_counter() - t0, 1),
                       "load_average_before": load0, "load_average_after": os.getloadavg()}))
 

@@ -260,6 +260,11 @@ def _coerce(key: str, raw: Any, default: Any) -> Any:
 MAX_WORK_STEPS = 1_000_000
 #: :func:`check_work` refuses parameters under which MAX_WORK_STEPS affords fewer full-length trials than this.
 MIN_FULL_TRIALS = 20
+#: Most grid steps the search's linear scan takes above the floor before it gives way to a ladder and a
+#: bisection (:mod:`decart_kin.fast.search`).
+MAX_SCAN = 300
+#: Ratio of the search's ladders: the floor's downward one (when the floor passes) and the one past MAX_SCAN.
+LADDER = 1.25
 #: Largest memory estimate (:attr:`FastWork.memory_bytes`) :func:`check_work` accepts [bytes].
 MAX_WORK_BYTES = 512 * 1024 * 1024
 _BYTES_PER_SAMPLE_VALUE = 32  #: one Python float kept in a trial's profile tuples [bytes]
@@ -296,8 +301,6 @@ def fast_work(params: FastParams, nv: int = 12) -> FastWork:
     Worst case of the search (:mod:`decart_kin.fast.search`): the floor's downward ladder, the linear scan
     (at most ``MAX_SCAN`` + 1 grid steps), the ×1.25 ladder past it, the bisection, the monotone check.
     """
-    from .search import LADDER, MAX_SCAN
-
     n_min, n_max, _ = _search_grid(params)
     down, hi = 0, n_max  # the floor stepping down
     while hi > n_min:

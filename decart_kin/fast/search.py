@@ -28,7 +28,7 @@ from .bound import fast_bound
 from .equilibrium import static_state
 from .geometry import SwingGeometry, geometry_for
 from .leg import LegSpec, leg_for_design, leg_from_urdf
-from .params import MAX_WORK_STEPS, FastParams
+from .params import LADDER, MAX_SCAN, MAX_WORK_STEPS, FastParams
 from .result import FastResult, FastStatus, Limiting, ModelInfo, Trajectory
 from .simulate import TrialResult, TrialRunner, check_cancel
 
@@ -81,10 +81,6 @@ class _WorkLimit(Exception):
     """The next trial would take the estimate past MAX_WORK_STEPS integration steps."""
 
 
-#: Most grid steps the linear scan takes above the floor before it gives way to a ladder and a bisection.
-MAX_SCAN = 300
-#: Ratio of the floor's downward ladder (when the floor passes) and of the ladder past MAX_SCAN.
-LADDER = 1.25
 
 
 def floor_index(bound_s: float | None, params: FastParams, n_min: int, n_max: int) -> int:

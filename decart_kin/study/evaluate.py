@@ -2,9 +2,10 @@
 
 Runs in the worker processes (local pool or Dask). Each worker parses the base design once per study
 (:func:`_base`) and reuses the FAST models, which :mod:`decart_kin.fast` caches per design digest.
-Warm starts: each leg's FAST search starts from a prediction made from the point's grid neighbours'
-FAST (:func:`predict`; rows of the same batch or results the coordinator passes), else from the
-worker's previous result.
+Warm starts: each leg's FAST search is still handed a prediction made from the point's grid neighbours'
+FAST (:func:`predict`; rows of the same batch or results the coordinator passes), else the worker's
+previous result; since FAST has no start point (docs/fast.md "Definition") the hint changes neither
+FAST nor the trials, so warm and cold studies give identical rows.
 """
 
 from __future__ import annotations
