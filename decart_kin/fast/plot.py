@@ -153,8 +153,15 @@ def plot_limits(results: Sequence[Any], path: str | Path) -> Path:
         ax_err.grid(alpha=0.3)
         ax_err.legend(fontsize=7)
         fast = "none" if ch.fast_s is None else f"{ch.fast_s:.3f} s"
-        ax_tau.set_title(f"{ch.leg}: FAST = {fast} (solid: fastest pass, dashed: first fail; thick: saturated)",
-                         fontsize=9)
+        res = results[col]
+        extra = ""
+        if res is not None and getattr(res, "fast_bound_s", None) is not None:
+            extra = f", bound {res.fast_bound_s:.4f} s"
+        pairs = getattr(res, "non_monotone", ()) if res is not None else ()
+        if pairs:
+            extra += "; non-monotone: " + ", ".join(f"{a:.3f} ✓ / {b:.3f} ✗" for a, b in pairs)
+        ax_tau.set_title(f"{ch.leg}: FAST = {fast}{extra} (solid: fastest pass, dashed: first fail; thick: saturated)",
+                         fontsize=8)
     fig.tight_layout()
     return _save(fig, plt, path)
 
