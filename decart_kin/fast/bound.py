@@ -4,36 +4,43 @@ The cubic swing (:mod:`~decart_kin.fast.swing`) is one path ``p(τ)``, τ = t / 
 T: ``ṗ = p'/T``, ``p̈ = p''/T²``. The **reference motion** is the leg's joint path along it:
 
 * the hip pitch and the knee (and, on a leg with loops, the passive joints, which keep every loop closed)
-  put the foot point on ``p(τ)`` (Gauss-Newton from the previous sample, residual < 1e-9 m);
+  put the foot point on ``p(τ)`` (Gauss-Newton from the previous sample, residual < 1e-12 m);
 * every other joint follows the posture target of the controller (:class:`~decart_kin.fast.simulate.PostureTarget`):
   under ``start_foot=leg_tilt`` it stays at its neutral value, under ``flat`` it moves from its start to
   its end value with ``s(τ) = 3τ² − 2τ³``.
 
-Every leg here has 6 (or more) joints for a 3-D foot point, so it is redundant; this is the reference
-the controller is *asked* to follow (its posture task pulls the other joints to exactly these values),
-not a minimum-effort solution. Its derivatives are exact: ``q' = A⁺ (p' − J_pres q'_pres)``, ``q'' = A⁺
-(p'' − J̇q' − J_pres q''_pres)`` with A the foot (and loop) Jacobian of the solved joints and J̇q' the
-classical drift (Pinocchio, at velocity q').
+Every leg here has more joints than the 3-D foot point constrains (six actuated, Cassie five plus its
+passive loop joints), so it is redundant. The *path* (q, q') is the reference the controller is asked to
+follow (its posture task pulls the other joints to exactly these values); its derivatives are exact:
+``q' = A⁺ (p' − J_pres q'_pres)``, ``q'' = A⁺ (p'' − J̇q' − J_pres q''_pres)`` with A the foot (and loop)
+Jacobian of the solved joints and J̇q' the classical drift (Pinocchio, at velocity q').
 
 Inverse dynamics at duration T (``u = 1/T²``): ``τ(T) = M(q) q'' u + C(q, q') q' u + g(q) = b u + g``
-(``b = M q'' + nle(q, q') − nle(q, 0)``, ``g = nle(q, 0)``; ``crba``/``nle`` also work on mimic models). With
-loops the actuated torques and the loop forces solve ``S_aᵀ τ_a + J_cᵀ λ = M a + h`` (passive torques zero),
-still ``τ_a = b_a u + g_a``. With ``ankle_limits=rods`` the motor torques are ``T(q) τ`` and the ankle motor
-speeds ``J_m(q) q' √u`` (:class:`~decart_kin.fast.rod_limits.RodTaskSpaceQP`'s map). Each limit at each
-sample is then one inequality in u ≥ 0:
+(``crba``, ``nle`` and ``computeGeneralizedGravity``; they work on mimic models). With loops the actuated
+torques and the loop forces solve ``S_aᵀ τ_a + J_rᵀ λ = M a + h`` (passive torques zero). With
+``ankle_limits=rods`` the limited torques are the motors' ``T(q) τ`` and the ankle motor speeds
+``J_m(q) q' √u`` (:class:`~decart_kin.fast.rod_limits.RodTaskSpaceQP`'s map). The limits are the
+controller's (``tau_max``, ``v_max``, the rod rows).
+
+**Minimum effort where the leg is redundant**: at each sample the state (q, q'√u) is the path's, but any
+joint acceleration that gives the foot the reference acceleration (and keeps the loops closed) is
+allowed. The largest u such that some acceleration keeps every limited torque in range is the LP
+:func:`lp_max_u` over x = (y, λ, u), y = q̈ (scaled by u): ``J y = J q'' u``, ``J_r y + γ_r u = 0``,
+``S_p(E x + g) = 0``, ``|E x + g| <= τ_max``, ``0 <= u <= u_speed`` (``E x = M y − J_rᵀ λ + c u``,
+``u_speed = min (v_max/|q'|)²``). Its feasible u form an interval [0, u_k] (monotone in T), so the bound is
+``T_bound = max_k 1/√u_k`` over the samples. At the path's own accelerations each limit is a closed form,
 
     |b_i u + g_i| <= τ_max,i   ⇔   u <= (τ_max,i − sign(b_i) g_i) / |b_i|     (needs |g_i| <= τ_max,i)
     |q'_i| √u <= v_max,i      ⇔   u <= (v_max,i / |q'_i|)²
 
-so the feasible set of every sample is an interval [0, u_i] of u (monotone in T), and the bound is the
-closed form ``T_bound = max_i 1/√u_i`` over the samples and limits (the limits the controller applies:
-its ``tau_max``, ``v_max``, and the rod or loop rows). When gravity alone exceeds a limit somewhere on
-the path no duration satisfies it: the bound is None (``status`` ``gravity``).
+which gives ``reference_accel_bound_s`` (no use of the redundancy) and, being a feasible point of the LP,
+an upper bound of each sample's T: the LP runs only where such bounds exceed the best T found. When
+gravity alone exceeds a limit somewhere on the path no duration satisfies it: the bound is None.
 
-This is what the reference itself needs, so a controller tracking it exactly could not be faster; the
-FAST controller tracks it within the acceptance tolerances (0.1 m/s, 3 % of L), so FAST ≥ T_bound is
-measured, not proven (docs/fast.md). The samples are ``N_SAMPLES`` uniform values of τ (ends included);
-the largest demand is at lift-off (τ = 0), which is a sample.
+This is what exact tracking needs. The FAST controller tracks within the acceptance tolerances
+(0.1 m/s, 3 % of L), so it can saturate the binding limit for a few ms and pass below the bound (T1,
+Cassie): FAST ≥ T_bound is measured, not proven (docs/fast.md). The samples are ``N_SAMPLES`` uniform
+values of τ (ends included); lift-off (τ = 0), where the torque bounds bind, is one of them.
 """
 
 from __future__ import annotations
