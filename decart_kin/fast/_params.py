@@ -47,6 +47,8 @@ RANGES: dict[str, tuple[float, float, bool]] = {
     "t_guess_s": (0.0, 100.0, True),
     "resolution_s": (1e-5, 1.0, False),
     "profile_dt_s": (1e-5, 1.0, False),
+    "floor_fraction": (0.0, 1.0, True),
+    "monotone_check_s": (0.0, 1.0, False),
 }
 SUBSTEPS_RANGE: tuple[int, int] = (1, 100)
 
@@ -106,7 +108,12 @@ class FastParams:
         end_tolerance_frac: the foot must end within this fraction of L of its destination [-].
         velocity_tolerance_mps: the foot velocity error must never exceed this [m/s].
         t_min_s, t_max_s: search bounds on the swing duration [s].
-        t_guess_s: first duration tried; the bracket grows/shrinks geometrically from it [s].
+        t_guess_s: no longer used by the search (FAST has no start point; docs/fast.md "Definition");
+            kept so that parameter sets that name it still parse [s].
+        floor_fraction: the search floor is this fraction of the controller-free bound ``fast_bound_s``;
+            FAST is the shortest passing grid duration above the floor [-].
+        monotone_check_s: also run the grid durations in (FAST, FAST + this] and report every pass
+            followed by a longer failing duration in ``non_monotone`` (0: none run) [s]. FAST is unchanged.
         resolution_s: search resolution [s] (FAST is a multiple of it).
         early_stop: stop a trial as soon as it has failed (its velocity error exceeded the
             tolerance); the pass/fail verdict is unchanged, the profile is truncated.
@@ -142,6 +149,8 @@ class FastParams:
     t_min_s: float = 0.02
     t_max_s: float = 2.0
     t_guess_s: float = 0.25
+    floor_fraction: float = 1.0
+    monotone_check_s: float = 0.0
     resolution_s: float = 0.001
     early_stop: bool = True
     profile_dt_s: float = 0.005
@@ -276,9 +285,16 @@ def _coerce(key: str, raw: Any, default: Any) -> Any:
 
 # -- the work of one estimate (bounds for servers) ---------------------------------------------------
 
-#: Most integration steps (control steps × ``sim_substeps``, summed over the worst-case trial count)
-#: one estimate may need before :func:`check_work` refuses it. The default parameters need 38,000.
+#: Most integration steps (control steps × ``sim_substeps``, summed over its trials) one estimate runs: the
+#: search stops there (status ``work_limit``). The default parameters' estimates take 300-3,000.
 MAX_WORK_STEPS = 1_000_000
+#: :func:`check_work` refuses parameters under which MAX_WORK_STEPS affords fewer full-length trials than this.
+MIN_FULL_TRIALS = 20
+#: Most grid steps the search's linear scan takes above the floor before it gives way to a ladder and a
+#: bisection (:mod:`decart_kin.fast.search`).
+MAX_SCAN = 300
+#: Ratio of the search's ladders: the floor's downward one (when the floor passes) and the one past MAX_SCAN.
+LADDER = 1.25
 #: Largest memory estimate (:attr:`FastWork.memory_bytes`) :func:`check_work` accepts [bytes].
 MAX_WORK_BYTES = 512 * 1024 * 1024
 _BYTES_PER_SAMPLE_VALUE = 32  #: one Python float kept in a trial's profile tuples [bytes]
@@ -290,9 +306,9 @@ class FastWork:
 
     Attributes:
         steps_per_trial: integration steps of the longest trial, ``ceil(t_max_s / dt_s) · sim_substeps``.
-        max_trials: most trials the search can run (bracketing by ×1.5 from ``t_guess_s``, then
-            bisection down to ``resolution_s``).
-        max_steps: ``steps_per_trial · max_trials``.
+        max_trials: most trials the search can run (the floor's ladder, the scan, the ladder and bisection
+            past the scan cap, the monotone check).
+        max_steps: ``steps_per_trial · max_trials``, at most MAX_WORK_STEPS (where the search stops).
         memory_bytes: estimate of the peak memory of the estimate's arrays and kept profiles [bytes].
     """
 
@@ -310,37 +326,47 @@ def _search_grid(p: FastParams) -> tuple[int, int, int]:
 
 
 def fast_work(params: FastParams, nv: int = 12) -> FastWork:
-    """Bounds on the work of a FAST estimate with ``params`` on a leg of ``nv`` joints (see :class:`FastWork`)."""
-    n_min, n_max, n_guess = _search_grid(params)
-    shrink, hi = 0, n_guess  # the passing end going down (search.fast_for_leg's rule)
+    """Bounds on the work of a FAST estimate with ``params`` on a leg of ``nv`` joints (see :class:`FastWork`).
+
+    Worst case of the search (:mod:`decart_kin.fast.search`): the floor's downward ladder, the linear scan
+    (at most ``MAX_SCAN`` + 1 grid steps), the ×1.25 ladder past it, the bisection, the monotone check.
+    """
+    n_min, n_max, _ = _search_grid(params)
+    down, hi = 0, n_max  # the floor stepping down
     while hi > n_min:
-        hi = max(n_min, min(hi - 1, int(hi / 1.5)))
-        shrink += 1
-    grow, lo = 0, n_guess  # the failing end going up
+        hi = max(n_min, min(hi - 1, int(hi / LADDER)))
+        down += 1
+    up, lo = 0, n_min  # the ladder past the scan cap
     while lo < n_max:
-        lo = min(n_max, max(lo + 1, int(math.ceil(lo * 1.5))))
-        grow += 1
+        lo = min(n_max, max(lo + 1, int(math.ceil(lo * LADDER))))
+        up += 1
     bisect = math.ceil(math.log2(max(2, n_max - n_min)))
-    trials = 1 + max(shrink, grow) + bisect
+    check = int(round(params.monotone_check_s / params.resolution_s + 1e-9))
+    trials = 1 + down + min(MAX_SCAN + 1, n_max - n_min) + up + bisect + check
     control = math.ceil(n_max * params.resolution_s / params.dt_s - 1e-9) + 1
     steps = control * params.sim_substeps
     per_step = (15 + 3 * nv) * 8  # foot and reference arrays, torques, velocities, q [bytes]
     samples = math.ceil(n_max * params.resolution_s / max(params.profile_dt_s, params.dt_s)) + 2
     per_trial_kept = samples * ((3 + nv) * _BYTES_PER_SAMPLE_VALUE + 120)
     memory = control * per_step + trials * per_trial_kept
-    return FastWork(steps_per_trial=steps, max_trials=trials, max_steps=steps * trials, memory_bytes=memory)
+    return FastWork(steps_per_trial=steps, max_trials=trials, max_steps=min(steps * trials, MAX_WORK_STEPS),
+                    memory_bytes=memory)
 
 
 def check_work(params: FastParams, nv: int = 12, max_steps: int = MAX_WORK_STEPS,
                max_bytes: int = MAX_WORK_BYTES) -> FastWork:
-    """The :class:`FastWork` of ``params``; raises InvalidInput naming the bound when it exceeds one."""
+    """The :class:`FastWork` of ``params``; raises InvalidInput naming the bound when it exceeds one.
+
+    Refused: parameters under which ``max_steps`` affords fewer than MIN_FULL_TRIALS full-length trials
+    (the search itself stops at ``max_steps``), or whose memory estimate exceeds ``max_bytes``.
+    """
     work = fast_work(params, nv)
     problems = []
-    if work.max_steps > max_steps:
+    if work.steps_per_trial * MIN_FULL_TRIALS > max_steps:
         problems.append(
-            f"up to {work.max_steps:,} integration steps ({work.max_trials} trials × {work.steps_per_trial:,} "
-            f"steps = ceil(t_max_s / dt_s) · sim_substeps); the bound is {max_steps:,} steps per estimate "
-            "(raise dt_s or resolution_s, lower t_max_s or sim_substeps)")
+            f"{MIN_FULL_TRIALS} full-length trials need {work.steps_per_trial * MIN_FULL_TRIALS:,} integration steps "
+            f"({work.steps_per_trial:,} steps per trial = ceil(t_max_s / dt_s) · sim_substeps); the bound is "
+            f"{max_steps:,} steps per estimate (raise dt_s or resolution_s, lower t_max_s or sim_substeps)")
     if work.memory_bytes > max_bytes:
         problems.append(
             f"an estimated {work.memory_bytes / 2**20:,.0f} MiB of memory; the bound is {max_bytes / 2**20:,.0f} MiB "
