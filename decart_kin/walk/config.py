@@ -10,7 +10,7 @@ Units are SI; frames follow DECART.md (x forward, y left, z up).
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Final, Literal
 
 from ..errors import InvalidInput
@@ -18,6 +18,9 @@ from ..errors import InvalidInput
 PushDirection = Literal["sagittal", "lateral"]
 PUSH_DIRECTIONS: Final[tuple[str, ...]] = ("sagittal", "lateral")
 TerrainKind = Literal["flat", "rough"]
+RobotName = Literal["decart", "decart_s", "g1"]
+#: The robots ``decart walk --robot`` knows: DecARt, its serial twin DecARt-S, the Unitree G1.
+ROBOTS: Final[tuple[str, ...]] = ("decart", "decart_s", "g1")
 
 #: Valid ranges (inclusive) of the configuration's numbers.
 SPEED_RANGE_MPS: Final = (0.0, 3.0)
@@ -120,11 +123,13 @@ class WalkConfig:
     def __post_init__(self) -> None:
         _check_range("speed", self.speed_mps, *SPEED_RANGE_MPS, "m/s")
         _check_range("duration", self.duration_s, *DURATION_RANGE_S, "s")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or not SEED_RANGE[0] <= self.seed <= SEED_RANGE[1]:
+        seed_ok = isinstance(self.seed, int) and not isinstance(self.seed, bool)
+        if not seed_ok or not SEED_RANGE[0] <= self.seed <= SEED_RANGE[1]:
             raise InvalidInput(f"seed: {self.seed!r}; expected an integer 0 to {SEED_RANGE[1]}")
         for p in self.pushes:
             if p.at_s > self.duration_s:
-                raise InvalidInput(f"push time: {p.at_s:g} s is after the end of the run; expected 0 to {self.duration_s:g} s")
+                raise InvalidInput(f"push time: {p.at_s:g} s is after the end of the run; "
+                                   f"expected 0 to {self.duration_s:g} s")
 
 
 @dataclass
@@ -152,6 +157,11 @@ class WalkResult:
         limited_by: what ended or limited the run, in words (e.g. "fell: torso height 0.41 m < 0.5 m").
         robot: which robot walked (``decart``, ``decart_s``, ``g1``).
         terrain: the terrain, as ``flat`` or ``rough:H``.
+        steady_speed_mps: mean forward (x) speed of the torso over the steady window, the last
+            :data:`STEADY_FRACTION` of the run (after the speed ramp and any push), or None when it fell.
+            The searches compare it with the commanded speed.
+        extra: anything else the simulation reports; ``extra["record"]`` (the trajectory arrays of
+            ``record=True``) is written by :mod:`decart_kin.walk.record`, never put in the JSON.
     """
 
     walked: bool
@@ -171,11 +181,74 @@ class WalkResult:
     limited_by: str = ""
     robot: str = ""
     terrain: str = "flat"
+    steady_speed_mps: float | None = None
     extra: dict[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
-        """The result as JSON-ready values (finite floats, None for no fall)."""
-        out = asdict(self)
-        extra = out.pop("extra")
+        """The result as JSON-ready values (finite floats, None for no fall or a non-finite value).
+
+        ``extra`` is merged in, except ``extra["record"]`` (arrays: see :mod:`decart_kin.walk.record`).
+        """
+        extra = {k: v for k, v in self.extra.items() if k != "record"}
+        out = asdict(replace(self, extra={}))
+        out.pop("extra")
         out.update(extra)
-        return out
+        return _finite(out)
+
+
+#: The steady window of a run: its last fraction, over which ``steady_speed_mps`` is measured.
+STEADY_FRACTION: Final = 0.5
+
+
+def _finite(obj: Any) -> Any:
+    """``obj`` with numpy scalars/arrays as Python values and non-finite floats as None."""
+    if hasattr(obj, "tolist") and not isinstance(obj, str | bytes):
+        obj = obj.tolist()
+    if isinstance(obj, float):
+        return obj if math.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {str(k): _finite(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_finite(v) for v in obj]
+    return obj
+
+
+@dataclass(frozen=True)
+class RobotRef:
+    """Which robot walks, as plain picklable values (sent to search workers, which build it once each).
+
+    Attributes:
+        name: ``decart`` (the design's biped), ``decart_s`` (its serial twin DecARt-S) or ``g1``.
+        design_toml: the design's TOML text (DecARt and DecARt-S), None for the shipped default design.
+        g1_urdf: path of the G1 URDF (``g1``), None for ``../shared/peers/g1`` (``$DECART_SHARED/peers``).
+    """
+
+    name: str = "decart"
+    design_toml: str | None = None
+    g1_urdf: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.name not in ROBOTS:
+            raise InvalidInput(f"robot: {self.name!r}; expected one of {', '.join(ROBOTS)}")
+        if self.name == "g1" and self.design_toml is not None:
+            raise InvalidInput("a design applies to DecARt and DecARt-S only, not to the G1")
+
+    def build(self) -> Any:
+        """The :class:`decart_kin.biped.WalkingRobot` (raises InvalidInput when it cannot be built)."""
+        from .. import biped
+        from ..design import default_design, loads
+
+        if self.name == "g1":
+            from ..fast.peers import peer_path
+
+            path = self.g1_urdf or peer_path("G1")
+            if path is None:
+                raise InvalidInput("robot g1: the G1 URDF is absent from ../shared/peers/g1 (set DECART_SHARED to "
+                                   "the folder holding peers/)")
+            return biped.g1_robot(str(path))
+        design = loads(self.design_toml, source="design") if self.design_toml is not None else default_design()
+        return biped.decart_robot(design, variant="serial" if self.name == "decart_s" else "decart")
+
+    def label(self) -> str:
+        """A human name: DecARt, DecARt-S or G1."""
+        return {"decart": "DecARt", "decart_s": "DecARt-S", "g1": "G1"}[self.name]
