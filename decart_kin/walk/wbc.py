@@ -1,0 +1,383 @@
+"""Whole-body control: one task-space inverse-dynamics QP per control step (Pinocchio + proxsuite).
+
+Decision variables ``x = (a, f)``: the generalized accelerations ``a`` (nv = 6 + n joints) and a
+world-frame force ``f_k`` (3,) at each of the 4 sole corners of each stance foot.
+
+Equalities:
+
+* the floating-base rows of the dynamics ``M[:6] a + h[:6] = Σ J_kᵀ[:6] f_k`` (the base is unactuated);
+* each stance sole does not accelerate: ``J_foot a + J̇_foot v = -K_c J_foot v`` (6 rows per foot;
+  ``K_c`` damps what sliding velocity the plant shows).
+
+Inequalities:
+
+* linearised friction pyramids per corner, inscribed in the cone: ``|f_x|, |f_y| <= μ/√2 f_z``;
+* ``f_z >= 0`` at every corner (so the centre of pressure stays in the sole's polygon) and a bound on
+  each foot's total normal force (``fz_max``, used to unload a foot before it lifts);
+* the motors' torque limits, ``|A(q) τ| <= τ_max``, where ``τ = M[6:] a + h[6:] - Σ J_kᵀ[6:] f_k`` is
+  the joint torque the actuated rows give and ``A`` is the robot's ``motor_map`` (ankle motors
+  through the rods).
+
+Cost (weighted least squares, TSID-style): CoM acceleration toward a PD reference (per-axis weights,
+so the horizontal CoM can be left to the footstep planner), centroidal angular momentum damping,
+torso orientation, swing-foot pose, joint posture, and small force / acceleration regularisation.
+
+:meth:`WholeBodyQP.build` returns an inspectable :class:`WbcProblem`; :meth:`WholeBodyQP.solve`
+solves it with a dense proxsuite QP per contact mode (both feet, left, right), warm-started.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+#: Stand-in for an infinite bound in proxsuite.
+BIG = 1e20
+SIDES = ("left", "right")
+
+
+@dataclass(frozen=True)
+class WbcParams:
+    """Gains [1/s², 1/s] and weights of the whole-body QP (documented defaults).
+
+    Attributes:
+        com_kp, com_kd: CoM PD gains.
+        com_weight: per-axis weight (x, y, z) of the CoM task.
+        ang_mom_kd: centroidal angular momentum damping gain [1/s]; ``ang_mom_weight`` its weight.
+        torso_kp, torso_kd, torso_weight: torso orientation task.
+        swing_kp, swing_kd, swing_weight, swing_rot_weight: swing foot position / orientation task.
+        posture_kp, posture_kd, posture_weight: joint posture task.
+        force_weight: regularisation of the contact forces [1/N²] (relative).
+        accel_weight: regularisation of the accelerations.
+        contact_kd: damping of the stance foot's residual velocity [1/s].
+        torque_margin: the motors' limits are used times this factor.
+        eps_abs: proxsuite's absolute tolerance.
+    """
+
+    com_kp: float = 100.0
+    com_kd: float = 20.0
+    com_weight: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    ang_mom_kd: float = 10.0
+    ang_mom_weight: float = 0.05
+    torso_kp: float = 200.0
+    torso_kd: float = 28.0
+    torso_weight: float = 1.0
+    swing_kp: float = 400.0
+    swing_kd: float = 40.0
+    swing_weight: float = 1.0
+    swing_rot_weight: float = 0.3
+    posture_kp: float = 50.0
+    posture_kd: float = 14.0
+    posture_weight: float = 0.01
+    force_weight: float = 1e-6
+    accel_weight: float = 1e-6
+    contact_kd: float = 20.0
+    torque_margin: float = 0.98
+    eps_abs: float = 1e-9
+
+
+@dataclass
+class WbcReference:
+    """What the whole-body QP tracks at one control step (world frame, SI).
+
+    Attributes:
+        stance: (left, right) in contact.
+        com_pos, com_vel, com_acc: CoM reference (3,) each.
+        torso_R: torso orientation reference (3, 3).
+        swing_pos, swing_vel, swing_acc: per side (3,) each, used for a foot not in stance.
+        swing_R: per side sole orientation reference (3, 3).
+        q_joints: posture reference of the joints (n,).
+        fz_max: per side, the largest total normal force the foot may take [N].
+    """
+
+    stance: tuple[bool, bool]
+    com_pos: np.ndarray
+    com_vel: np.ndarray
+    com_acc: np.ndarray
+    torso_R: np.ndarray
+    q_joints: np.ndarray
+    swing_pos: dict[str, np.ndarray] = field(default_factory=dict)
+    swing_vel: dict[str, np.ndarray] = field(default_factory=dict)
+    swing_acc: dict[str, np.ndarray] = field(default_factory=dict)
+    swing_R: dict[str, np.ndarray] = field(default_factory=dict)
+    fz_max: tuple[float, float] = (math.inf, math.inf)
+
+
+@dataclass
+class WbcProblem:
+    """One step's QP: min ½ xᵀHx + gᵀx s.t. A x = b, l <= C x <= u, with its ingredients.
+
+    Attributes:
+        H (n, n), g (n,): cost. A (n_eq, n), b (n_eq,): equalities. C (n_in, n), l, u (n_in,): inequalities.
+        M (nv, nv), h (nv,): mass matrix and nonlinear effects at (q, v).
+        Jc (3k, nv): the corner point Jacobians of the stance feet (world axes), stacked per corner.
+        motor_map (n_motors, n_joints): motor torques = motor_map @ joint torques.
+        tau_max (n_motors,) [N·m]: the motor limits the QP used (margin applied).
+        stance: (left, right); nv, nf: sizes.
+        com, vcom (3,): CoM position and velocity; hg_ang (3,): centroidal angular momentum [kg·m²/s].
+        feet: per side (position (3,), rotation (3, 3)) of the sole frame.
+    """
+
+    H: np.ndarray
+    g: np.ndarray
+    A: np.ndarray
+    b: np.ndarray
+    C: np.ndarray
+    l: np.ndarray
+    u: np.ndarray
+    M: np.ndarray
+    h: np.ndarray
+    Jc: np.ndarray
+    motor_map: np.ndarray
+    tau_max: np.ndarray
+    stance: tuple[bool, bool]
+    nv: int
+    nf: int
+    com: np.ndarray
+    vcom: np.ndarray
+    hg_ang: np.ndarray
+    feet: dict[str, tuple[np.ndarray, np.ndarray]]
+
+
+@dataclass
+class WbcSolution:
+    """The solved step.
+
+    Attributes:
+        a (nv,): accelerations. f (nf,): corner forces (world, 3 per corner, stance feet in order).
+        tau (n,): joint torques [N·m]. motor_tau (n_motors,): motor torques [N·m].
+        ok: proxsuite reported solved. iterations: proxsuite iterations.
+    """
+
+    a: np.ndarray
+    f: np.ndarray
+    tau: np.ndarray
+    motor_tau: np.ndarray
+    ok: bool
+    iterations: int
+
+
+def skew(r: np.ndarray) -> np.ndarray:
+    """The (3, 3) cross-product matrix of r."""
+    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+
+
+class WholeBodyQP:
+    """The per-step whole-body QP of a floating-base biped (preallocated; one per simulation)."""
+
+    def __init__(self, model, *, foot_frames: tuple[str, str], foot_contacts: np.ndarray, friction: float,
+                 motor_effort: np.ndarray, params: WbcParams | None = None, torso_joint: int = 1):
+        """Set up for ``model`` (a Pinocchio free-flyer model, root joint ``torso_joint``).
+
+        Args:
+            model: Pinocchio model; joint 1 is the free flyer (the torso).
+            foot_frames: (left, right) sole frame names.
+            foot_contacts: (4, 3) corner points in the sole frame [m].
+            friction: Coulomb friction coefficient of the soles.
+            motor_effort: (n_motors,) torque limits [N·m].
+            params: gains and weights.
+            torso_joint: the joint whose orientation the torso task holds.
+        """
+        import pinocchio as pin
+        from proxsuite import proxqp
+
+        self.pin, self.proxqp = pin, proxqp
+        self.model = model
+        self.data = model.createData()
+        self.nv = model.nv
+        self.nj = model.nv - 6
+        self.params = params or WbcParams()
+        self.fids = {s: model.getFrameId(n) for s, n in zip(SIDES, foot_frames, strict=True)}
+        for s, n in zip(SIDES, foot_frames, strict=True):
+            if self.fids[s] >= model.nframes:
+                raise ValueError(f"foot frame {n!r} is not in the model")
+        self.corners = np.asarray(foot_contacts, dtype=float).reshape(4, 3)
+        self.mu = float(friction) / math.sqrt(2.0)
+        self.tau_max = np.asarray(motor_effort, dtype=float) * self.params.torque_margin
+        self.torso_joint = torso_joint
+        self.mass = float(sum(i.mass for i in model.inertias))
+        self.zero_v = np.zeros(self.nv)
+        self._qps: dict[tuple[bool, bool], Any] = {}
+        self._lwa = pin.LOCAL_WORLD_ALIGNED
+        self._world = pin.Convention.WORLD
+        self._solved = proxqp.QPSolverOutput.PROXQP_SOLVED
+
+    # ------------------------------------------------------------------ kinematics
+    def _kinematics(self, q: np.ndarray, v: np.ndarray) -> None:
+        pin, m, d = self.pin, self.model, self.data
+        self.Jcom = pin.jacobianCenterOfMass(m, d, q, False).copy()
+        pin.centerOfMass(m, d, q, v, self.zero_v)  # forward kinematics of all orders, a = 0
+        self.com = d.com[0].copy()
+        self.vcom = d.vcom[0].copy()
+        self.acom0 = d.acom[0].copy()
+        pin.computeJointJacobians(m, d)
+        pin.updateFramePlacements(m, d)
+        self.M = pin.crba(m, d, q, self._world).copy()
+        self.M = np.triu(self.M) + np.triu(self.M, 1).T
+        self.h = pin.nle(m, d, q, v).copy()
+        Ag = pin.ccrba(m, d, q, v)
+        self.Ag_ang = np.array(Ag[3:])
+        self.hg_ang = np.array(d.hg.angular)
+        pin.computeCentroidalMomentumTimeVariation(m, d, q, v, self.zero_v)
+        self.dhg0_ang = np.array(d.dhg.angular)
+
+    def _frame(self, fid: int, v: np.ndarray):
+        pin, m, d = self.pin, self.model, self.data
+        J = pin.getFrameJacobian(m, d, fid, self._lwa)
+        acc = pin.getFrameClassicalAcceleration(m, d, fid, self._lwa)
+        drift = np.concatenate([acc.linear, acc.angular])
+        oMf = d.oMf[fid]
+        return J, drift, oMf.translation.copy(), oMf.rotation.copy()
+
+    def foot_poses(self, q: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """(position (3,), rotation (3, 3)) of each sole frame at q."""
+        pin, m, d = self.pin, self.model, self.data
+        pin.framesForwardKinematics(m, d, q)
+        return {s: (d.oMf[f].translation.copy(), d.oMf[f].rotation.copy()) for s, f in self.fids.items()}
+
+    # ------------------------------------------------------------------ problem
+    def build(self, q: np.ndarray, v: np.ndarray, ref: WbcReference, motor_map: np.ndarray) -> WbcProblem:
+        """The QP at state (q, v) for reference ``ref``; ``motor_map`` (n_motors, n joints) at q."""
+        pin, P = self.pin, self.params
+        nv, nj = self.nv, self.nj
+        self._kinematics(q, v)
+        stance = (bool(ref.stance[0]), bool(ref.stance[1]))
+        sides = [s for s, on in zip(SIDES, stance, strict=True) if on]
+        nf = 12 * len(sides)
+        n = nv + nf
+        H = np.zeros((n, n))
+        g = np.zeros(n)
+
+        def add(rows_a: np.ndarray, target: np.ndarray, w: float | np.ndarray) -> None:
+            # w |rows_a · a - target|² over the acceleration block
+            W = np.broadcast_to(np.asarray(w, float), target.shape)
+            Aw = rows_a * W[:, None]
+            H[:nv, :nv] += rows_a.T @ Aw
+            g[:nv] -= Aw.T @ target
+
+        # CoM
+        a_com = ref.com_acc + P.com_kp * (ref.com_pos - self.com) + P.com_kd * (ref.com_vel - self.vcom)
+        add(self.Jcom, a_com - self.acom0, np.asarray(P.com_weight))
+        # centroidal angular momentum damping
+        if P.ang_mom_weight > 0:
+            add(self.Ag_ang, -P.ang_mom_kd * self.hg_ang - self.dhg0_ang, P.ang_mom_weight)
+        # torso orientation
+        pin_d = self.data
+        Jt = pin.getJointJacobian(self.model, pin_d, self.torso_joint, self._lwa)[3:]
+        R_t = pin_d.oMi[self.torso_joint].rotation
+        w_t = Jt @ v
+        acc_t = pin.getClassicalAcceleration(self.model, pin_d, self.torso_joint, self._lwa).angular
+        al_t = P.torso_kp * pin.log3(ref.torso_R @ R_t.T) - P.torso_kd * w_t
+        add(Jt, al_t - acc_t, P.torso_weight)
+        # feet
+        feet: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        Jc_rows = []
+        A_contact = []
+        b_contact = []
+        for s in SIDES:
+            J6, drift, p, R = self._frame(self.fids[s], v)
+            feet[s] = (p, R)
+            if s in sides:
+                A_contact.append(J6)
+                b_contact.append(-drift - P.contact_kd * (J6 @ v))
+                for c in self.corners:
+                    r = R @ c
+                    Jc_rows.append(J6[:3] - skew(r) @ J6[3:])
+            elif s in ref.swing_pos:
+                vf = J6 @ v
+                a_lin = (ref.swing_acc[s] + P.swing_kp * (ref.swing_pos[s] - p)
+                         + P.swing_kd * (ref.swing_vel[s] - vf[:3]))
+                add(J6[:3], a_lin - drift[:3], P.swing_weight)
+                R_ref = ref.swing_R.get(s, R)
+                al = P.swing_kp * pin.log3(R_ref @ R.T) - P.swing_kd * vf[3:]
+                add(J6[3:], al - drift[3:], P.swing_rot_weight)
+        # posture
+        Sj = np.zeros((nj, nv))
+        Sj[:, 6:] = np.eye(nj)
+        dq = pin.difference(self.model, q, np.concatenate([q[:7], ref.q_joints]))[6:]
+        add(Sj, P.posture_kp * dq - P.posture_kd * v[6:], P.posture_weight)
+        # regularisation
+        H[:nv, :nv] += P.accel_weight * np.eye(nv)
+        H[nv:, nv:] += P.force_weight * np.eye(nf)
+
+        Jc = np.vstack(Jc_rows) if Jc_rows else np.zeros((0, nv))
+        # equalities: base dynamics and contact accelerations
+        A = np.zeros((6 + 6 * len(sides), n))
+        b = np.zeros(A.shape[0])
+        A[:6, :nv] = self.M[:6]
+        A[:6, nv:] = -Jc[:, :6].T
+        b[:6] = -self.h[:6]
+        for i, (Jf, bf) in enumerate(zip(A_contact, b_contact, strict=True)):
+            A[6 + 6 * i: 12 + 6 * i, :nv] = Jf
+            b[6 + 6 * i: 12 + 6 * i] = bf
+        # inequalities: friction pyramids, normal force, motor torques
+        motor_map = np.asarray(motor_map, dtype=float)
+        n_m = motor_map.shape[0]
+        n_corner = 4 * len(sides)
+        C = np.zeros((5 * n_corner + len(sides) + n_m, n))
+        lo = np.full(C.shape[0], -BIG)
+        hi = np.zeros(C.shape[0])
+        mu = self.mu
+        for k in range(n_corner):
+            ix, iy, iz = nv + 3 * k, nv + 3 * k + 1, nv + 3 * k + 2
+            r0 = 5 * k
+            C[r0, ix], C[r0, iz] = 1.0, -mu
+            C[r0 + 1, ix], C[r0 + 1, iz] = -1.0, -mu
+            C[r0 + 2, iy], C[r0 + 2, iz] = 1.0, -mu
+            C[r0 + 3, iy], C[r0 + 3, iz] = -1.0, -mu
+            C[r0 + 4, iz] = 1.0
+            lo[r0 + 4], hi[r0 + 4] = 0.0, BIG
+        r = 5 * n_corner
+        for i, s in enumerate(sides):
+            C[r + i, nv + 12 * i + 2: nv + 12 * (i + 1): 3] = 1.0
+            fmax = ref.fz_max[SIDES.index(s)]
+            lo[r + i], hi[r + i] = -BIG, (fmax if math.isfinite(fmax) else BIG)
+        r += len(sides)
+        Ma, ha, Ja = self.M[6:], self.h[6:], Jc[:, 6:].T
+        C[r:, :nv] = motor_map @ Ma
+        C[r:, nv:] = -motor_map @ Ja
+        mh = motor_map @ ha
+        lo[r:] = -self.tau_max - mh
+        hi[r:] = self.tau_max - mh
+        return WbcProblem(H, g, A, b, C, lo, hi, self.M, self.h, Jc, motor_map, self.tau_max, stance,
+                          nv, nf, self.com, self.vcom, self.hg_ang, feet)
+
+    def _qp(self, pb: WbcProblem):
+        key = pb.stance
+        qp = self._qps.get(key)
+        if qp is None:
+            proxqp = self.proxqp
+            qp = proxqp.dense.QP(pb.H.shape[0], pb.A.shape[0], pb.C.shape[0])
+            qp.settings.eps_abs = self.params.eps_abs
+            qp.settings.eps_rel = 0.0
+            qp.settings.verbose = False
+            qp.settings.max_iter = 400
+            qp.settings.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+            qp.init(pb.H, pb.g, pb.A, pb.b, pb.C, pb.l, pb.u)
+            self._qps[key] = qp
+        else:
+            qp.update(pb.H, pb.g, pb.A, pb.b, pb.C, pb.l, pb.u, update_preconditioner=True)
+        return qp
+
+    def solve(self, pb: WbcProblem) -> WbcSolution:
+        """Solve ``pb``; the joint and motor torques come from the actuated rows of the dynamics."""
+        qp = self._qp(pb)
+        qp.solve()
+        iterations = int(qp.results.info.iter)
+        if qp.results.info.status != self._solved:
+            # proxsuite's infeasibility test can trip on a warm start far from the new solution: solve cold
+            guess = self.proxqp.InitialGuess
+            qp.settings.initial_guess = guess.EQUALITY_CONSTRAINED_INITIAL_GUESS
+            qp.update(pb.H, pb.g, pb.A, pb.b, pb.C, pb.l, pb.u, update_preconditioner=True)
+            qp.solve()
+            qp.settings.initial_guess = guess.WARM_START_WITH_PREVIOUS_RESULT
+            iterations += int(qp.results.info.iter)
+        x = np.array(qp.results.x)
+        ok = qp.results.info.status == self._solved and bool(np.all(np.isfinite(x)))
+        nv = pb.nv
+        a, f = x[:nv], x[nv:]
+        tau = pb.M[6:] @ a + pb.h[6:] - pb.Jc[:, 6:].T @ f
+        return WbcSolution(a, f, tau, pb.motor_map @ tau, ok, iterations)
