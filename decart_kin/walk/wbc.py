@@ -206,7 +206,11 @@ class WholeBodyQP:
         self._solved = proxqp.QPSolverOutput.PROXQP_SOLVED
 
     # ------------------------------------------------------------------ kinematics
-    def _kinematics(self, q: np.ndarray, v: np.ndarray) -> None:
+    def update(self, q: np.ndarray, v: np.ndarray) -> None:
+        """Compute the kinematics and dynamics at (q, v): ``com``, ``vcom``, ``hg_ang`` and ``feet`` are then current.
+
+        :meth:`build` with ``updated=True`` reuses them (the planner reads the CoM and momentum first).
+        """
         pin, m, d = self.pin, self.model, self.data
         self.Jcom = pin.jacobianCenterOfMass(m, d, q, False).copy()
         pin.centerOfMass(m, d, q, v, self.zero_v)  # forward kinematics of all orders, a = 0
@@ -223,6 +227,7 @@ class WholeBodyQP:
         self.hg_ang = np.array(d.hg.angular)
         pin.computeCentroidalMomentumTimeVariation(m, d, q, v, self.zero_v)
         self.dhg0_ang = np.array(d.dhg.angular)
+        self.feet = {s: (d.oMf[f].translation.copy(), d.oMf[f].rotation.copy()) for s, f in self.fids.items()}
 
     def _frame(self, fid: int, v: np.ndarray):
         pin, m, d = self.pin, self.model, self.data
@@ -239,11 +244,16 @@ class WholeBodyQP:
         return {s: (d.oMf[f].translation.copy(), d.oMf[f].rotation.copy()) for s, f in self.fids.items()}
 
     # ------------------------------------------------------------------ problem
-    def build(self, q: np.ndarray, v: np.ndarray, ref: WbcReference, motor_map: np.ndarray) -> WbcProblem:
-        """The QP at state (q, v) for reference ``ref``; ``motor_map`` (n_motors, n joints) at q."""
+    def build(self, q: np.ndarray, v: np.ndarray, ref: WbcReference, motor_map: np.ndarray, *,
+              updated: bool = False) -> WbcProblem:
+        """The QP at state (q, v) for reference ``ref``; ``motor_map`` (n_motors, n joints) at q.
+
+        ``updated``: :meth:`update` was already called at this (q, v).
+        """
         pin, P = self.pin, self.params
         nv, nj = self.nv, self.nj
-        self._kinematics(q, v)
+        if not updated:
+            self.update(q, v)
         stance = (bool(ref.stance[0]), bool(ref.stance[1]))
         sides = [s for s, on in zip(SIDES, stance, strict=True) if on]
         nf = 12 * len(sides)
