@@ -1,0 +1,27 @@
+"""Walking robots: the DecARt and DecARt-S bipeds of a design (and the Unitree G1), plant and controller model.
+
+* :class:`BipedOptions`: torso, arms, hip width, feet, friction, timestep (:mod:`.options`).
+* :func:`biped_spec`, :func:`biped_mjcf_bytes`, :func:`biped_urdf_bytes`: the MuJoCo plant with
+  every closed chain, and the floating-base URDF with mimic knees (:mod:`.build`).
+* :class:`WalkingRobot`, :func:`decart_robot`: the controller's view of one robot and the maps
+  between plant and controller (:mod:`.robot`).
+"""
+
+from .build import ROD_LINKAGE_MASS_KG, biped_mjcf_bytes, biped_robot, biped_spec, biped_urdf_bytes, foot_corners
+from .options import BipedOptions
+from .robot import DecartRobot, WalkingRobot, decart_robot, mj_free_to_pin, pin_free_to_mj
+
+__all__ = [
+    "ROD_LINKAGE_MASS_KG",
+    "BipedOptions",
+    "DecartRobot",
+    "WalkingRobot",
+    "biped_mjcf_bytes",
+    "biped_robot",
+    "biped_spec",
+    "biped_urdf_bytes",
+    "decart_robot",
+    "foot_corners",
+    "mj_free_to_pin",
+    "pin_free_to_mj",
+]
