@@ -184,13 +184,18 @@ def judge(spec: SearchSpec, config: WalkConfig, result: WalkResult) -> tuple[boo
 
 
 _ROBOTS: dict[RobotRef, Any] = {}
+#: Robots kept built per process (the most recently used; a server's worker sees many designs).
+ROBOT_CACHE: Final = 3
 
 
 def robot_of(ref: RobotRef) -> Any:
     """The robot of ``ref``, built once per process (a worker builds it at its first trial)."""
-    robot = _ROBOTS.get(ref)
+    robot = _ROBOTS.pop(ref, None)
     if robot is None:
-        robot = _ROBOTS[ref] = ref.build()
+        robot = ref.build()
+    _ROBOTS[ref] = robot  # most recent last
+    while len(_ROBOTS) > ROBOT_CACHE:
+        _ROBOTS.pop(next(iter(_ROBOTS)))
     return robot
 
 
