@@ -54,10 +54,12 @@ def walk_job(options: Mapping[str, Any], design_toml: str | None) -> WalkJob:
 
     plan = walk_plan(options, design_toml=design_toml)
     if plan.spec is not None:
-        work = plan.spec.max_trials(1) * plan.spec.length_s
+        spec = plan.spec
+        longest = spec.length_at(spec.grid()[-1])
+        work = spec.max_trials(1) * longest
         if work > MAX_SEARCH_SIM_S:
-            raise InvalidInput(f"duration {plan.spec.length_s:g} s: a {plan.spec.kind} search of up to "
-                               f"{plan.spec.max_trials(1)} trials needs up to {work:g} simulated seconds; "
+            raise InvalidInput(f"duration {longest:g} s: a {spec.kind} search of up to "
+                               f"{spec.max_trials(1)} trials needs up to {work:g} simulated seconds; "
                                f"a server job may use at most {MAX_SEARCH_SIM_S:g} s (shorter trials, or the CLI)")
     return WalkJob(ref=plan.ref, config=plan.config, spec=plan.spec)
 

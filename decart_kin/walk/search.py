@@ -126,8 +126,24 @@ class SearchSpec:
 
     @property
     def length_s(self) -> float:
-        """A trial's simulated length [s]."""
+        """A trial's simulated length [s] (a max-speed trial at a high speed is longer: :meth:`length_at`)."""
         return self.trial_s if self.trial_s is not None else self.defaults.trial_s
+
+    def length_at(self, value: float) -> float:
+        """The simulated length of the trial at ``value`` [s].
+
+        Given ``trial_s``: that. Otherwise a push trial lasts :attr:`length_s`, and a max-speed trial at
+        least twice as long as the controller's speed ramp (its settling time plus speed / ramp
+        acceleration, :mod:`decart_kin.walk.simulate`), rounded up to 0.5 s, and at least
+        :attr:`length_s`: the steady window (the last half) then never holds the ramp.
+        """
+        if self.trial_s is not None or self.kind != "max-speed":
+            return self.length_s
+        from .alip import GaitParams
+        from .simulate import SETTLE_S
+
+        ramp_end = SETTLE_S + value / GaitParams().accel_mps2
+        return max(self.length_s, math.ceil(2 * ramp_end * 2 - 1e-9) / 2)
 
     def grid(self) -> list[float]:
         """The values the search may try, low to high (rounded to 9 decimals: the same on every platform)."""
@@ -142,7 +158,7 @@ class SearchSpec:
     def config(self, value: float) -> WalkConfig:
         """The trial of ``value``: a walk at that speed, or a push of that force at the push search's speed."""
         if self.kind == "max-speed":
-            return WalkConfig(speed_mps=value, duration_s=self.length_s, seed=self.seed, terrain=self.terrain)
+            return WalkConfig(speed_mps=value, duration_s=self.length_at(value), seed=self.seed, terrain=self.terrain)
         direction: PushDirection = "lateral" if self.direction == "lateral" else "sagittal"
         pushes = (Push(force_n=value, at_s=self.push_at_s, direction=direction, duration_s=self.push_s),) \
             if value > 0 else ()
@@ -155,7 +171,9 @@ class SearchSpec:
 
     def criterion(self) -> str:
         """The success criterion, in words."""
-        return (f"no fall in a {self.length_s:g} s trial and steady speed (last half of the trial) within "
+        length = f"{self.length_s:g} s" if self.trial_s is not None or self.kind != "max-speed" else \
+            f"{self.length_s:g} s (or twice the speed ramp, if longer)"
+        return (f"no fall in a {length} trial and steady speed (last half of the trial) within "
                 f"max({self.tolerance_rel:g} x commanded, {self.tolerance_abs_mps:g} m/s) of the commanded speed")
 
     def max_trials(self, workers: int) -> int:
@@ -214,7 +232,7 @@ def trial_row(spec: SearchSpec, value: float, config: WalkConfig, result: WalkRe
     """The trial's record in the search's JSON."""
     ok, reason = judge(spec, config, result)
     peak = max(result.peak_torque_ratio.items(), key=lambda kv: kv[1], default=(None, None))
-    return {"value": value, "success": ok, "reason": reason, "walked": result.walked, "fell_at_s": result.fell_at_s,
+    return {"value": value, "trial_s": config.duration_s, "success": ok, "reason": reason, "walked": result.walked, "fell_at_s": result.fell_at_s,
             "steady_speed_mps": result.steady_speed_mps, "mean_speed_mps": result.mean_speed_mps,
             "steps": result.steps, "peak_motor": peak[0], "peak_torque_ratio": peak[1],
             "real_time_factor": result.real_time_factor, "wall_s": round(wall_s, 3), "limited_by": result.limited_by}
