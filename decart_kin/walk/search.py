@@ -232,7 +232,8 @@ def trial_row(spec: SearchSpec, value: float, config: WalkConfig, result: WalkRe
     """The trial's record in the search's JSON."""
     ok, reason = judge(spec, config, result)
     peak = max(result.peak_torque_ratio.items(), key=lambda kv: kv[1], default=(None, None))
-    return {"value": value, "trial_s": config.duration_s, "success": ok, "reason": reason, "walked": result.walked, "fell_at_s": result.fell_at_s,
+    return {"value": value, "trial_s": config.duration_s, "success": ok, "reason": reason, "walked": result.walked,
+            "fell_at_s": result.fell_at_s,
             "steady_speed_mps": result.steady_speed_mps, "mean_speed_mps": result.mean_speed_mps,
             "steps": result.steps, "peak_motor": peak[0], "peak_torque_ratio": peak[1],
             "real_time_factor": result.real_time_factor, "wall_s": round(wall_s, 3), "limited_by": result.limited_by}
