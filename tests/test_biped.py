@@ -23,15 +23,38 @@ from decart_kin.biped import (
     mj_free_to_pin,
     pin_free_to_mj,
 )
+from decart_kin.biped.g1 import g1_robot
 from decart_kin.biped.robot import ankle_jacobian
 from decart_kin.errors import InvalidInput
+from decart_kin.fast.peers import peer_path
 from decart_kin.rods import linkage_core, rod_jacobian, working_range
 
 VARIANTS = ("decart", "serial")
 
 
+def _g1_path():
+    path = peer_path("G1")
+    if path is None:
+        pytest.skip("the G1 URDF (../shared/peers/g1) is not here")
+    return path
+
+
+@pytest.fixture(scope="module")
+def g1():
+    return g1_robot(_g1_path())
+
+
 @pytest.fixture(scope="module", params=VARIANTS)
+def leg_robot(request, design):
+    """The DecARt and DecARt-S bipeds."""
+    return decart_robot(design, request.param)
+
+
+@pytest.fixture(scope="module", params=(*VARIANTS, "g1"))
 def robot(request, design):
+    """Every walking robot: DecARt, DecARt-S and (when its URDF is here) the G1."""
+    if request.param == "g1":
+        return g1_robot(_g1_path())
     return decart_robot(design, request.param)
 
 
@@ -55,7 +78,7 @@ def _random_q(robot, design, rng, base: bool = True) -> np.ndarray:
     q = robot.q_standing.copy()
     lo, hi = model.lowerPositionLimit[7:], model.upperPositionLimit[7:]
     q[7:] = rng.uniform(lo, hi)
-    if robot.variant == "decart":
+    if getattr(robot, "variant", None) == "decart":
         wr = working_range(design)
         for s in range(2):
             o = 7 + 6 * s
@@ -68,7 +91,8 @@ def _random_q(robot, design, rng, base: bool = True) -> np.ndarray:
     return q
 
 
-def test_masses_add_up_to_about_35_kg(robot, design):
+def test_masses_add_up_to_about_35_kg(leg_robot, design):
+    robot = leg_robot
     m, _ = _plant(robot)
     opts = BipedOptions()
     pin_mass = sum(i.mass for i in robot.pin_model.inertias)
@@ -80,7 +104,8 @@ def test_masses_add_up_to_about_35_kg(robot, design):
     assert float(m.body_mass.sum()) == pytest.approx(35.0 - 0.16 + rods, abs=0.05)
 
 
-def test_plant_structure(robot):
+def test_plant_structure(leg_robot):
+    robot = leg_robot
     m, _ = _plant(robot)
     assert m.joint(0).name == "root" and m.jnt_type[0] == mujoco.mjtJoint.mjJNT_FREE
     names = [m.actuator(i).name for i in range(m.nu)]
@@ -110,7 +135,9 @@ def test_pinocchio_fk_of_the_soles_matches_mujoco_sites(robot, design):
         d.qpos[:] = robot.plant_qpos(m, q)
         mujoco.mj_forward(m, d)
         pin.framesForwardKinematics(robot.pin_model, pdata, q)
-        for frame in (robot.left_foot_frame, robot.right_foot_frame, "left_ankle", "right_hip_pitch_axis"):
+        frames = [robot.left_foot_frame, robot.right_foot_frame]
+        frames += ["left_ankle", "right_hip_pitch_axis"] if robot.name != "g1" else []
+        for frame in frames:
             M = pdata.oMf[robot.pin_model.getFrameId(frame)]
             worst = max(worst, float(np.abs(M.translation - d.site(frame).xpos).max()))
             worst = max(worst, float(np.abs(M.rotation - d.site(frame).xmat.reshape(3, 3)).max()))
@@ -147,7 +174,8 @@ def test_state_round_trip_and_velocity_convention(robot, design):
             mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_SITE, m.site(name).id, vel, 0)  # world frame
             tw = pin.getFrameVelocity(model, pdata, model.getFrameId(name), pin.LOCAL_WORLD_ALIGNED)
             assert np.allclose(vel[3:], tw.linear, atol=1e-10) and np.allclose(vel[:3], tw.angular, atol=1e-10)
-        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, m.body("torso").id, vel, 1)  # body frame
+        root_body = int(m.jnt_bodyid[m.joint("root").id])
+        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, root_body, vel, 1)  # body frame
         assert np.allclose(vel[3:], v[:3], atol=1e-10) and np.allclose(vel[:3], v[3:6], atol=1e-10)
 
 
@@ -264,9 +292,9 @@ def test_standing_pose_has_the_soles_flat_on_the_ground(robot):
     model = robot.pin_model
     data = model.createData()
     pin.framesForwardKinematics(model, data, robot.q_standing)
-    for frame, y in ((robot.left_foot_frame, 0.1), (robot.right_foot_frame, -0.1)):
+    for frame, side in ((robot.left_foot_frame, 1), (robot.right_foot_frame, -1)):
         M = data.oMf[model.getFrameId(frame)]
-        assert np.allclose(M.translation, [0.0, y, 0.0], atol=1e-9)
+        assert M.translation[2] == pytest.approx(0.0, abs=1e-9) and side * M.translation[1] > 0.05
         assert np.allclose(M.rotation, np.eye(3), atol=1e-9)
     m, d = _plant(robot, floor=True)
     d.qpos[:] = robot.plant_qpos(m, robot.q_standing)
@@ -316,7 +344,7 @@ def test_stands_still_under_static_torques_and_a_light_pd(robot):
     assert np.linalg.norm(d.subtree_com[0] - com0) < 0.01
     q, _ = robot.state(m, d)
     assert np.abs(q[7:] - robot.q_standing[7:]).max() < 0.02
-    if robot.variant == "decart":
+    if getattr(robot, "variant", None) == "decart":
         assert res < 1e-4
 
 
@@ -356,3 +384,26 @@ def test_bad_variant_and_bad_torques(design, decart):
     m, d = _plant(decart)
     with pytest.raises(InvalidInput, match="tau_joints"):
         decart.ctrl(m, d, np.zeros(5))
+
+
+def test_g1_masses_joints_and_limits_are_the_urdfs(g1):
+    full = pin.buildModelFromUrdf(str(_g1_path()))
+    m, _ = _plant(g1)
+    mass = sum(i.mass for i in full.inertias)
+    assert float(m.body_mass.sum()) == pytest.approx(mass, abs=1e-9)
+    assert sum(i.mass for i in g1.pin_model.inertias) == pytest.approx(mass, abs=1e-9)
+    assert mass == pytest.approx(33.34, abs=0.01)
+    for k, j in enumerate(g1.joint_names):
+        i = full.joints[full.getJointId(j)].idx_v
+        assert g1.motor_effort[k] == full.effortLimit[i] and g1.motor_velocity[k] == full.velocityLimit[i]
+    assert np.allclose(m.actuator_forcerange[:, 1], g1.motor_effort)
+    assert m.nv == 18 and m.nu == 12  # arms and waist welded
+    assert np.array_equal(g1.motor_map(g1.q_standing), np.eye(12))
+
+
+def test_g1_contacts_are_the_urdfs_four_spheres_a_foot(g1):
+    m, _ = _plant(g1)
+    feet = [i for i in range(m.ngeom) if m.geom_contype[i]]
+    assert len(feet) == 8 and all(m.geom_type[i] == mujoco.mjtGeom.mjGEOM_SPHERE for i in feet)
+    assert np.allclose(m.geom_size[feet, 0], 0.005)
+    assert np.allclose(sorted(g1.foot_contacts[:, 0]), [-0.05, -0.05, 0.12, 0.12])

@@ -5,9 +5,11 @@
   every closed chain, and the floating-base URDF with mimic knees (:mod:`.build`).
 * :class:`WalkingRobot`, :func:`decart_robot`: the controller's view of one robot and the maps
   between plant and controller (:mod:`.robot`).
+* :func:`g1_robot`: the Unitree G1 of ``../shared/peers/g1``, arms and waist held (:mod:`.g1`).
 """
 
 from .build import ROD_LINKAGE_MASS_KG, biped_mjcf_bytes, biped_robot, biped_spec, biped_urdf_bytes, foot_corners
+from .g1 import g1_robot
 from .options import BipedOptions
 from .robot import DecartRobot, WalkingRobot, decart_robot, mj_free_to_pin, pin_free_to_mj
 
@@ -22,6 +24,7 @@ __all__ = [
     "biped_urdf_bytes",
     "decart_robot",
     "foot_corners",
+    "g1_robot",
     "mj_free_to_pin",
     "pin_free_to_mj",
 ]
