@@ -14,7 +14,7 @@ for a max-speed search in <= 5 min on 2 workers) against the baseline of one tri
 Re-running with ``--robots``/``--searches`` replaces only those rows' searches in the JSON.
 
 Usage: python bench/walk_table.py [--robots decart,decart_s,g1] [--searches flat,rough,sagittal,lateral]
-                                  [--workers 2] [--seed 0] [--out docs] [--readme README.md]
+                                  [--workers 2] [--seed 0] [--out docs] [--readme README.md] [--trial-s S]
 """
 
 from __future__ import annotations
@@ -153,6 +153,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=str(REPO / "docs"))
     ap.add_argument("--readme", default=str(REPO / "README.md"))
+    ap.add_argument("--trial-s", type=float, default=None,
+                    help="every trial's length [s] (smoke runs; the table's figures use the searches' defaults)")
     args = ap.parse_args(argv)
     robots = [r for r in args.robots.split(",") if r]
     searches = [s for s in args.searches.split(",") if s]
@@ -189,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
             ref = RobotRef(name=name)
             row = data["robots"].setdefault(name, {"searches": {}})
             for key in searches:
-                spec = SearchSpec(seed=args.seed, **SEARCHES[key][1])
+                spec = SearchSpec(seed=args.seed, trial_s=args.trial_s, **SEARCHES[key][1])
                 res = find(ref, spec, backend=backend, bar=True)
                 js = res.to_json()
                 row["searches"][key] = _strip(js)

@@ -40,6 +40,7 @@ BAD = [
     (["--find", "max-speed", "--direction", "lateral"], "--direction applies to --find max-push or one run"),
     (["--find", "max-push", "--push", "5@1"], "--push applies to one run"),
     (["--find", "max-push", "--record", "a.npz"], "--record applies to one run"),
+    (["--find", "max-push", "--duration", "2"], "--duration 2: a push trial must outlast its push"),
     (["--find", "max-speed", "--workers", "0"], "--workers 0: out of range; expected an integer 1 to 64"),
     (["--find", "max-speed", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"], "exclude each other"),
     (["--workers", "2"], "--workers applies to --find only"),

@@ -143,7 +143,7 @@ def test_progress_and_cancel() -> None:
     ({"bracket": (0.0, 5.0)}, "bracket high 5.0: out of range; expected 0 to 3 m/s"),
     ({"resolution": 0.0}, "resolution 0.0"),
     ({"resolution": 1e-6}, "at most 2000"),
-    ({"kind": "max-push", "push_at_s": 20.0}, "push time"),
+    ({"kind": "max-push", "push_at_s": 20.0}, "a push trial must outlast its push (at 20 s for 0.2 s)"),
     ({"kind": "max-push", "bracket": (0.0, 1e5)}, "expected 0 to 2000 N"),
 ])
 def test_bad_search_specs_name_the_value(kwargs: dict, words: str) -> None:

@@ -111,6 +111,10 @@ class SearchSpec:
         if (hi - lo) / res > MAX_GRID_POINTS:
             raise InvalidInput(f"resolution {res:g} {unit}: {math.ceil((hi - lo) / res)} grid steps over the bracket; "
                                f"at most {MAX_GRID_POINTS}")
+        if self.kind == "max-push" and not self.length_s > self.push_at_s + self.push_s:
+            raise InvalidInput(f"--duration {self.length_s:g}: a push trial must outlast its push (at "
+                               f"{self.push_at_s:g} s for {self.push_s:g} s); expected above "
+                               f"{self.push_at_s + self.push_s:g} s, up to 120 s")
         # the trial's configuration validates speed, duration, push time and length
         self.config(hi)
 
