@@ -9,8 +9,14 @@ from decart_kin.mjcf import mjcf_bytes
 from decart_kin.models import design_urdf_bytes
 from decart_kin.serial import serial_urdf_bytes
 
-#: What can be downloaded: DecARt's URDF, DecARt-S's URDF, DecARt's or DecARt-S's MJCF, the design file.
-FileKind = Literal["urdf", "serial", "mjcf", "serial_mjcf", "design"]
+#: What can be downloaded: DecARt's URDF, DecARt-S's URDF, DecARt's or DecARt-S's MJCF, the design file, and the
+#: walking biped of either (MJCF plant or floating-base URDF, :mod:`decart_kin.biped`).
+FileKind = Literal[
+    "urdf", "serial", "mjcf", "serial_mjcf", "design",
+    "biped_mjcf", "serial_biped_mjcf", "biped_urdf", "serial_biped_urdf",
+]
+_BIPED_KINDS = {"biped_mjcf": ("decart", "mjcf"), "serial_biped_mjcf": ("serial", "mjcf"),
+                "biped_urdf": ("decart", "urdf"), "serial_biped_urdf": ("serial", "urdf")}
 
 
 def safe_stem(name: str) -> str:
@@ -22,7 +28,9 @@ def file_name(design: Design, kind: FileKind) -> str:
     """E.g. ``decart_default_3f2a9c1e.urdf``, ``…_s_3f2a9c1e.urdf`` (DecARt-S), ``….xml`` (MJCF), ``….toml``."""
     stem, tag = safe_stem(design.name), design.digest()[:8]
     return {"urdf": f"{stem}_{tag}.urdf", "serial": f"{stem}_s_{tag}.urdf", "mjcf": f"{stem}_{tag}.xml",
-            "serial_mjcf": f"{stem}_s_{tag}.xml", "design": f"{stem}_{tag}.toml"}[kind]
+            "serial_mjcf": f"{stem}_s_{tag}.xml", "design": f"{stem}_{tag}.toml",
+            "biped_mjcf": f"{stem}_biped_{tag}.xml", "serial_biped_mjcf": f"{stem}_s_biped_{tag}.xml",
+            "biped_urdf": f"{stem}_biped_{tag}.urdf", "serial_biped_urdf": f"{stem}_s_biped_{tag}.urdf"}[kind]
 
 
 def model_file(design: Design, kind: FileKind) -> tuple[str, bytes]:
@@ -37,6 +45,12 @@ def model_file(design: Design, kind: FileKind) -> tuple[str, bytes]:
         data = mjcf_bytes(design, "serial")
     elif kind == "design":
         data = dumps(design).encode()
+    elif kind in _BIPED_KINDS:
+        from decart_kin.biped import biped_mjcf_bytes, biped_urdf_bytes
+
+        variant, fmt = _BIPED_KINDS[kind]
+        data = biped_mjcf_bytes(design, variant) if fmt == "mjcf" else biped_urdf_bytes(design, variant)
     else:
-        raise ValueError(f"file kind {kind!r} is not one of urdf, serial, mjcf, serial_mjcf, design")
+        raise ValueError(f"file kind {kind!r} is not one of urdf, serial, mjcf, serial_mjcf, design, "
+                         f"{', '.join(_BIPED_KINDS)}")
     return file_name(design, kind), data

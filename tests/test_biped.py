@@ -407,3 +407,43 @@ def test_g1_contacts_are_the_urdfs_four_spheres_a_foot(g1):
     assert len(feet) == 8 and all(m.geom_type[i] == mujoco.mjtGeom.mjGEOM_SPHERE for i in feet)
     assert np.allclose(m.geom_size[feet, 0], 0.005)
     assert np.allclose(sorted(g1.foot_contacts[:, 0]), [-0.05, -0.05, 0.12, 0.12])
+
+
+def test_standing_problems_name_a_motor_too_weak_to_hold_the_pose(design):
+    from decart_kin.biped import standing_problems, static_torques
+
+    robot = decart_robot(design)
+    assert standing_problems(robot) == []
+    tau, f = static_torques(robot)
+    assert np.all(f > 0) and f.sum() == pytest.approx(sum(i.mass for i in robot.pin_model.inertias) * 9.81)
+    weak = decart_robot(design.with_values({"leg_length_motor.effort": 20.0}))
+    problems = standing_problems(weak)
+    assert problems and all("leg_length_motor" in p and "20 N·m" in p for p in problems)
+
+
+def test_torso_and_arm_figures_are_the_g1s_upper_body():
+    """The defaults of BipedOptions recomputed from the G1 URDF (pelvis + waist + torso; each arm)."""
+    from decart_kin.biped import options as o
+
+    model = pin.buildModelFromUrdf(str(_g1_path()))
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    hips = [data.oMi[model.getJointId(f"{s}_hip_pitch_joint")].translation for s in ("left", "right")]
+    mid = (hips[0] + hips[1]) / 2
+
+    def composite(names):
+        total = pin.Inertia.Zero()
+        for n in names:
+            j = 0 if n == "universe" else model.getJointId(n)
+            total += data.oMi[j].act(model.inertias[j])
+        return total
+
+    torso = composite(["universe", "waist_yaw_joint", "waist_roll_joint", "waist_pitch_joint"])
+    assert torso.mass == pytest.approx(o.G1_TORSO_MASS_KG, abs=1e-3)
+    assert np.allclose(torso.lever - mid, o.G1_TORSO_COM_M, atol=1e-3)
+    assert np.allclose(np.diag(torso.inertia), o.G1_TORSO_INERTIA_KGM2, atol=1e-3)
+    arm = composite([n for n in model.names if n.startswith(("left_shoulder", "left_elbow", "left_wrist"))])
+    assert arm.mass == pytest.approx(o.G1_ARM_MASS_KG, abs=1e-3)
+    assert np.allclose(arm.lever - mid, o.G1_ARM_COM_M, atol=1e-3)
+    I = arm.inertia
+    assert np.allclose([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]], o.G1_ARM_INERTIA_KGM2, atol=1e-3)

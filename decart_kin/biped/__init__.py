@@ -10,6 +10,7 @@
 
 from .build import ROD_LINKAGE_MASS_KG, biped_mjcf_bytes, biped_robot, biped_spec, biped_urdf_bytes, foot_corners
 from .g1 import g1_robot
+from .info import biped_info, standing_problems, static_torques
 from .options import BipedOptions
 from .robot import DecartRobot, WalkingRobot, decart_robot, mj_free_to_pin, pin_free_to_mj
 
@@ -18,6 +19,7 @@ __all__ = [
     "BipedOptions",
     "DecartRobot",
     "WalkingRobot",
+    "biped_info",
     "biped_mjcf_bytes",
     "biped_robot",
     "biped_spec",
@@ -27,4 +29,6 @@ __all__ = [
     "g1_robot",
     "mj_free_to_pin",
     "pin_free_to_mj",
+    "standing_problems",
+    "static_torques",
 ]

@@ -13,8 +13,9 @@ pose (``tests/test_biped.py`` recomputes every figure from that file when it is 
   the hip midpoint, inertia about it [[0.0253, -0.0006, 0.0150], [-0.0006, 0.0515, 0.0009],
   [0.0150, 0.0009, 0.0281]] kg·m² (left arm; the right one is its mirror image). The arms are
   held: a lumped rigid mass each, welded to the torso.
-* The torso mass is what is left of 35 kg after two default DecARt legs (6.88 kg each with
-  the rod linkage's 0.08 kg) and the two arms: 35 - 13.76 - 7.04 = 14.2 kg.
+* The torso mass is what is left of 35 kg after two default DecARt legs (6.86 kg each with
+  the rod linkage's 0.08 kg) and the two arms: 35 - 13.72 - 7.04 = 14.24, rounded to 14.2 kg
+  (the plant weighs 34.96 kg; DecARt-S, without rods, 34.80 kg).
 
 Hip width (the distance of the two hip yaw axes) 0.2 m is our choice: the DecARt hip motors
 reach 0.08 m to either side of the yaw axis (the leg-pitch motor), so two legs need at least
