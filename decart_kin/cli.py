@@ -19,7 +19,7 @@ from importlib.metadata import entry_points
 from .errors import DecartError
 
 #: Subcommand modules of the library, in ``decart --help`` order.
-COMMANDS = ("urdf", "ik", "rods", "convert_serial", "export", "fast", "study", "optimize", "walk")
+COMMANDS = ("urdf", "ik", "rods", "convert_serial", "export", "fast", "study", "optimize", "biped", "walk")
 #: The entry-point group through which other packages add subcommands (name -> ``register(subparsers)``).
 ENTRY_POINT_GROUP = "decart_kin.commands"
 

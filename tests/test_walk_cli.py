@@ -123,3 +123,17 @@ def test_a_short_walk_prints_the_issue_keys(capsys: pytest.CaptureFixture, tmp_p
     assert rec.seed == 4 and rec.timestep_s == js["timestep_s"] and rec.robot == "decart"
     assert rec.meta["design"] and rec.meta["result"]["walked"] == js["walked"]
     assert "t" in rec.arrays and len(rec.arrays["t"]) > 10
+
+
+def test_a_design_the_biped_cannot_stand_on_exits_2(tmp_path, capsys: pytest.CaptureFixture) -> None:
+    """A leg-length motor of 2 N·m cannot hold the standing pose: exit 2, one line naming the motor and its effort."""
+    from decart_kin.design import default_design, dumps
+
+    path = tmp_path / "weak.toml"
+    path.write_text(dumps(default_design().with_values({"leg_length_motor.effort": 2.0})))
+    code = main(["walk", "--design", str(path), "--duration", "1"])
+    _, err = capsys.readouterr()
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "DecARt cannot stand on this design" in lines[0] and "its effort is 2 N·m" in lines[0]

@@ -234,7 +234,12 @@ class RobotRef:
             raise InvalidInput("a design applies to DecARt and DecARt-S only, not to the G1")
 
     def build(self) -> Any:
-        """The :class:`decart_kin.biped.WalkingRobot` (raises InvalidInput when it cannot be built)."""
+        """The :class:`decart_kin.biped.WalkingRobot`.
+
+        Raises:
+            InvalidInput: it cannot be built, or cannot hold its standing pose
+                (:func:`decart_kin.biped.standing_problems`: joint ranges, CoM over the feet, motor efforts).
+        """
         from .. import biped
         from ..design import default_design, loads
 
@@ -245,9 +250,15 @@ class RobotRef:
             if path is None:
                 raise InvalidInput("robot g1: the G1 URDF is absent from ../shared/peers/g1 (set DECART_SHARED to "
                                    "the folder holding peers/)")
-            return biped.g1_robot(str(path))
-        design = loads(self.design_toml, source="design") if self.design_toml is not None else default_design()
-        return biped.decart_robot(design, variant="serial" if self.name == "decart_s" else "decart")
+            robot = biped.g1_robot(str(path))
+        else:
+            design = loads(self.design_toml, source="design") if self.design_toml is not None else default_design()
+            robot = biped.decart_robot(design, variant="serial" if self.name == "decart_s" else "decart")
+        problems = biped.standing_problems(robot)
+        if problems:
+            more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+            raise InvalidInput(f"{self.label()} cannot stand on this design: {problems[0]}{more}")
+        return robot
 
     def label(self) -> str:
         """A human name: DecARt, DecARt-S or G1."""
