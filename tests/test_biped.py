@@ -447,3 +447,15 @@ def test_torso_and_arm_figures_are_the_g1s_upper_body():
     assert np.allclose(arm.lever - mid, o.G1_ARM_COM_M, atol=1e-3)
     I = arm.inertia
     assert np.allclose([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]], o.G1_ARM_INERTIA_KGM2, atol=1e-3)
+
+
+def test_robots_pickle_and_rebuild_the_same_plant(robot):
+    """A robot crosses process boundaries (search workers): pickled, it builds the same plant."""
+    import pickle
+
+    back = pickle.loads(pickle.dumps(robot))
+    a, b = robot.spec().compile(), back.spec().compile()
+    assert (a.nq, a.nv, a.nu, a.neq) == (b.nq, b.nv, b.nu, b.neq)
+    assert np.array_equal(a.body_mass, b.body_mass) and np.array_equal(back.q_standing, robot.q_standing)
+    assert np.array_equal(back.motor_map(robot.q_standing), robot.motor_map(robot.q_standing))
+    assert back.joint_names == robot.joint_names and back.motor_names == robot.motor_names

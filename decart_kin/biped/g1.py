@@ -18,6 +18,7 @@ stripped. What is left for contact is what the URDF itself gives the feet: four 
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Final
 
@@ -136,6 +137,59 @@ def _standing(model: Any, sole_ids: list[int], centre_x: float) -> np.ndarray:
     return q
 
 
+@dataclass(frozen=True)
+class G1Factory:
+    """() -> a fresh MjSpec of the G1 plant (module docstring); picklable.
+
+    Attributes:
+        urdf: the URDF text with meshes stripped and the held joints welded.
+        options: friction and timestep.
+        sole_sites: (site name, foot link, z of the sole plane in the link frame [m]) per foot.
+        joints: the leg joints that get a ``<motor>``.
+        effort: each joint's effort [N·m].
+        source: the URDF's path, for messages.
+    """
+
+    urdf: str
+    options: BipedOptions
+    sole_sites: tuple[tuple[str, str, float], ...]
+    joints: tuple[str, ...]
+    effort: tuple[float, ...]
+    source: str
+
+    def __call__(self) -> mujoco.MjSpec:
+        """The plant's MjSpec, without a floor."""
+        options = self.options
+        spec = mujoco.MjSpec.from_string(self.urdf)
+        spec.modelname = "g1_walking"
+        o = spec.option
+        o.timestep = options.timestep_s
+        o.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        o.solver = mujoco.mjtSolver.mjSOL_NEWTON
+        o.iterations, o.tolerance, o.ls_iterations = SOLVER_ITERATIONS, SOLVER_TOLERANCE, 50
+        o.gravity = [0.0, 0.0, -9.81]
+        pelvis = spec.body(G1_ROOT_LINK)
+        if pelvis is None:
+            raise DecartError(f"{self.source}: no '{G1_ROOT_LINK}' body after MuJoCo's URDF import")
+        pelvis.add_freejoint(name=ROOT_JOINT)
+        feet = {spec.body(link).name for link in G1_FOOT_LINKS}
+        for g in spec.geoms:
+            foot = g.parent.name in feet and g.type == mujoco.mjtGeom.mjGEOM_SPHERE
+            g.contype = g.conaffinity = 1 if foot else 0
+            if foot:
+                g.condim, g.priority = 3, 1
+                g.friction = [options.friction, 0.005, 0.0001]
+        for frame, link, z in self.sole_sites:
+            spec.body(link).add_site(name=frame, pos=[0.0, 0.0, z], size=[0.005, 0, 0])
+        for j, e in zip(self.joints, self.effort, strict=True):
+            act = spec.add_actuator(name=j, target=j)
+            act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+            act.set_to_motor()
+            act.ctrlrange = act.forcerange = [-e, e]
+            act.ctrllimited = act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        return spec
+
+
 def g1_robot(urdf_path: str | Path, options: BipedOptions | None = None) -> WalkingRobot:
     """The Unitree G1 of ``urdf_path`` (``g1_29dof_rev_1_0.urdf``) as a walking robot (module docstring).
 
@@ -185,36 +239,6 @@ def g1_robot(urdf_path: str | Path, options: BipedOptions | None = None) -> Walk
     velocity = np.array([model.velocityLimit[i] for i in iv])
     sole_sites = list(zip(SOLE_FRAMES, G1_FOOT_LINKS, sole_z, strict=True))
 
-    def factory() -> mujoco.MjSpec:
-        spec = mujoco.MjSpec.from_string(welded)
-        spec.modelname = "g1_walking"
-        o = spec.option
-        o.timestep = options.timestep_s
-        o.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
-        o.solver = mujoco.mjtSolver.mjSOL_NEWTON
-        o.iterations, o.tolerance, o.ls_iterations = SOLVER_ITERATIONS, SOLVER_TOLERANCE, 50
-        o.gravity = [0.0, 0.0, -9.81]
-        pelvis = spec.body(G1_ROOT_LINK)
-        if pelvis is None:
-            raise DecartError(f"{path}: no '{G1_ROOT_LINK}' body after MuJoCo's URDF import")
-        pelvis.add_freejoint(name=ROOT_JOINT)
-        feet = {spec.body(link).name for link in G1_FOOT_LINKS}
-        for g in spec.geoms:
-            foot = g.parent.name in feet and g.type == mujoco.mjtGeom.mjGEOM_SPHERE
-            g.contype = g.conaffinity = 1 if foot else 0
-            if foot:
-                g.condim, g.priority = 3, 1
-                g.friction = [options.friction, 0.005, 0.0001]
-        for frame, link, z in sole_sites:
-            spec.body(link).add_site(name=frame, pos=[0.0, 0.0, z], size=[0.005, 0, 0])
-        for j, e in zip(joints, effort, strict=True):
-            act = spec.add_actuator(name=j, target=j)
-            act.trntype = mujoco.mjtTrn.mjTRN_JOINT
-            act.set_to_motor()
-            act.ctrlrange = act.forcerange = [-float(e), float(e)]
-            act.ctrllimited = act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        return spec
-
     return WalkingRobot(
         name="g1",
         pin_model=model,
@@ -228,6 +252,6 @@ def g1_robot(urdf_path: str | Path, options: BipedOptions | None = None) -> Walk
         motor_names=joints,
         motor_effort=effort,
         motor_velocity=velocity,
-        spec_factory=factory,
+        spec_factory=G1Factory(welded, options, tuple(sole_sites), joints, tuple(float(e) for e in effort), str(path)),
         plant_joints=joints,
     )

@@ -25,6 +25,7 @@ tested against an independent computation (``tests/test_biped.py``):
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -34,7 +35,7 @@ import mujoco
 import numpy as np
 
 from ..conventions import ACTUATED_JOINTS, MOTORS, SERIAL_ACTUATED_JOINTS
-from ..design import Design
+from ..design import Design, dumps, loads
 from ..errors import DecartError, InvalidInput
 from ..mjcf.linkage import LOOPS
 from ..mjcf.sim import assembled_qpos
@@ -165,6 +166,12 @@ class WalkingRobot:
     loops: tuple[str, ...] = ()
     _index: _Index | None = field(default=None, repr=False)
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled without the per-model address cache (it refers to one process's compiled model)."""
+        state = dict(self.__dict__)
+        state["_index"] = None
+        return state
+
     def spec(self) -> mujoco.MjSpec:
         """A fresh ``MjSpec`` of the plant, without a floor (the simulation adds its terrain)."""
         return self.spec_factory()
@@ -246,6 +253,28 @@ class WalkingRobot:
         return qpos
 
 
+@functools.lru_cache(maxsize=16)
+def _design_of(text: str) -> Design:
+    return loads(text, source="biped design")
+
+
+@dataclass(frozen=True)
+class BipedFactory:
+    """() -> a fresh MjSpec of the biped of a design without a floor; picklable (the design as its TOML text)."""
+
+    design_toml: str
+    variant: Variant
+    options: BipedOptions
+
+    def __call__(self) -> mujoco.MjSpec:
+        """The plant's MjSpec (:func:`~decart_kin.biped.build.biped_spec` with ``floor=False``)."""
+        return biped_spec(_design_of(self.design_toml), self.variant, self.options, floor=False)
+
+
+def _rebuild(design_toml: str, variant: Variant, options: BipedOptions) -> DecartRobot:
+    return decart_robot(_design_of(design_toml), variant, options)
+
+
 class _PrefixedModel:
     """A compiled plant seen through one leg's prefix (duck-typed for :func:`decart_kin.mjcf.sim.assembled_qpos`)."""
 
@@ -265,6 +294,10 @@ class DecartRobot(WalkingRobot):
     variant: Variant = "decart"
     options: BipedOptions = field(default_factory=BipedOptions)
     _ranges: list[tuple[float, float]] | None = field(default=None, repr=False)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickled as (design TOML, variant, options) and rebuilt by :func:`decart_robot` on the other side."""
+        return (_rebuild, (dumps(self._design()), self.variant, self.options))
 
     def _design(self) -> Design:
         if self.design is None:  # pragma: no cover - set by decart_robot
@@ -380,11 +413,6 @@ def decart_robot(design: Design, variant: Variant = "decart", options: BipedOpti
     motors = tuple(f"{p}{m}" for p, _ in SIDES for m in MOTORS)
     eff = np.array([design.motors[m].effort for _ in SIDES for m in MOTORS])
     vel = np.array([design.motors[m].velocity for _ in SIDES for m in MOTORS])
-    opts = options
-
-    def factory() -> mujoco.MjSpec:
-        return biped_spec(design, variant, opts, floor=False)
-
     name = f"{design.name}_biped" if variant == "decart" else f"{design.name}_serial_biped"
     return DecartRobot(
         name=name,
@@ -399,7 +427,7 @@ def decart_robot(design: Design, variant: Variant = "decart", options: BipedOpti
         motor_names=motors,
         motor_effort=eff,
         motor_velocity=vel,
-        spec_factory=factory,
+        spec_factory=BipedFactory(dumps(design), variant, options),
         plant_joints=joints,
         loops=LOOPS if variant == "decart" else (),
         design=design,
