@@ -459,3 +459,45 @@ def test_robots_pickle_and_rebuild_the_same_plant(robot):
     assert np.array_equal(a.body_mass, b.body_mass) and np.array_equal(back.q_standing, robot.q_standing)
     assert np.array_equal(back.motor_map(robot.q_standing), robot.motor_map(robot.q_standing))
     assert back.joint_names == robot.joint_names and back.motor_names == robot.motor_names
+
+
+def _mirror_name(name: str) -> str:
+    """The right-leg body that mirrors left-leg body ``name``: the rod channels a and b swap sides."""
+    base = name.removeprefix("left_")
+    for a, b in (("_a", "_b"), ("_b", "_a")):
+        if base.endswith(a):
+            base = base[: -len(a)] + b
+            break
+    return "right_" + base
+
+
+@pytest.mark.parametrize("variant", VARIANTS)
+def test_the_right_leg_is_the_mirror_image_of_the_left(design, variant):
+    """At a mirror-symmetric pose every right-leg body's mass, CoM and inertia mirror the left's (y -> -y).
+
+    Symmetric pose: the pitch-type joints equal, hip yaw, hip roll and ankle roll opposite (both legs keep
+    the same joint axes); the rods' channel a of one leg mirrors channel b of the other.
+    """
+    robot = decart_robot(design, variant)
+    m, d = _plant(robot)
+    rng = np.random.default_rng(7)
+    M = np.diag([1.0, -1.0, 1.0])
+    checked = 0
+    for _ in range(4):
+        q = _random_q(robot, design, rng, base=False)
+        left = q[7:13]
+        q[13:19] = left * np.array([-1, -1, 1, 1, -1, 1])
+        d.qpos[:] = robot.plant_qpos(m, q)
+        mujoco.mj_forward(m, d)
+        for b in range(m.nbody):
+            name = m.body(b).name
+            if not name.startswith("left_") or m.body_mass[b] == 0.0:
+                continue
+            r = m.body(_mirror_name(name)).id
+            assert m.body_mass[r] == m.body_mass[b]
+            assert np.allclose(d.xipos[r], M @ d.xipos[b], atol=1e-9), name
+            Il = d.ximat[b].reshape(3, 3) @ np.diag(m.body_inertia[b]) @ d.ximat[b].reshape(3, 3).T
+            Ir = d.ximat[r].reshape(3, 3) @ np.diag(m.body_inertia[r]) @ d.ximat[r].reshape(3, 3).T
+            assert np.allclose(Ir, M @ Il @ M, atol=1e-12), name
+            checked += 1
+    assert checked >= 4 * (24 if variant == "decart" else 6)
