@@ -137,3 +137,12 @@ def test_a_design_the_biped_cannot_stand_on_exits_2(tmp_path, capsys: pytest.Cap
     lines = err.strip().splitlines()
     assert len(lines) == 1, err
     assert "DecARt cannot stand on this design" in lines[0] and "its effort is 2 N·m" in lines[0]
+
+
+def test_an_unreachable_dask_scheduler_exits_2(capsys: pytest.CaptureFixture) -> None:
+    """--scheduler naming no running scheduler: exit 2, one line naming the address."""
+    code = main(["walk", "--find", "max-speed", "--scheduler", "tcp://127.0.0.1:9"])
+    _, err = capsys.readouterr()
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "tcp://127.0.0.1:9" in lines[0], err

@@ -159,3 +159,24 @@ def test_rough_terrain_and_seed_reach_every_trial() -> None:
     for v in spec.grid()[:3]:
         c = spec.config(v)
         assert c.seed == 7 and str(c.terrain) == "rough:0.05"
+
+
+def fake_trial_up_to_1_23(ref: RobotRef, spec: SearchSpec, value: float) -> dict:
+    """Module-level FAKE trial (picklable for a process pool): passes up to 1.23 m/s."""
+    config = spec.config(value)
+    return trial_row(spec, value, config, _result(value <= 1.23, config.speed_mps), 0.0)
+
+
+def test_the_search_runs_on_the_study_process_pool() -> None:
+    """The same search on two pool processes (the study's LocalPool) finds the same value as inline."""
+    from decart_kin.study.execute import LocalPool
+
+    pool = LocalPool(2)
+    try:
+        res = find(RobotRef(), SearchSpec(), backend=pool, trial=fake_trial_up_to_1_23)
+    finally:
+        pool.close()
+    inline = find(RobotRef(), SearchSpec(), backend=Inline(2), trial=fake_trial_up_to_1_23)
+    assert res.found == inline.found == pytest.approx(1.2)
+    assert res.backend == "pool" and res.workers == 2
+    assert sorted(t["value"] for t in res.trials) == sorted(t["value"] for t in inline.trials)
