@@ -148,3 +148,23 @@ def test_unloading_a_foot_bounds_its_normal_force(setup):
     assert f[1, :, 2].sum() <= 20.0 + 1e-6
     assert f[0, :, 2].sum() > 200.0
     _check(model, q, v, pb, sol, effort)
+
+
+def test_polished_solution_is_proxsuites_optimum_exactly(setup):
+    from proxsuite import proxqp
+
+    model, q, wbc, _ = setup
+    v = np.random.default_rng(2).normal(scale=0.2, size=model.nv)
+    ref = _ref(wbc, q, (True, True), com_offset=np.array([0.03, -0.02, 0.02]))
+    ref.fz_max = (math.inf, 60.0)
+    pb = wbc.build(q, v, ref, np.eye(12))
+    before = wbc.unpolished
+    sol = wbc.solve(pb)
+    assert wbc.unpolished == before  # the KKT polish verified
+    qp = proxqp.dense.QP(pb.H.shape[0], pb.A.shape[0], pb.C.shape[0])
+    qp.settings.eps_abs = 1e-10
+    qp.init(pb.H, pb.g, pb.A, pb.b, pb.C, pb.l, pb.u)
+    qp.solve()
+    np.testing.assert_allclose(np.concatenate([sol.a, sol.f]), qp.results.x, atol=1e-5)
+    # and it is exact on its equalities to round-off
+    assert np.abs(pb.A @ np.concatenate([sol.a, sol.f]) - pb.b).max() < 1e-9

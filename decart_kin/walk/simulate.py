@@ -35,7 +35,7 @@ from typing import Any, Final
 import numpy as np
 
 from ..errors import Cancelled, InvalidInput
-from .alip import AlipModel, GaitParams, plan_footstep, ramp_speed, swing_reference
+from .alip import AlipModel, GaitParams, Side, plan_footstep, ramp_speed, swing_reference
 from .config import STEADY_FRACTION, WalkConfig, WalkResult
 from .wbc import SIDES, WbcParams, WbcReference, WholeBodyQP
 
@@ -78,9 +78,11 @@ class GaitState:
         footsteps: touch-down positions (sole origin) so far.
         ds_left: remaining double support time [s] (> 0 in the double support of a step change).
         leaving: the foot being unloaded during double support.
+        alip_c, alip_l: the ALIP state (CoM relative to the contact point (2,) [m], axis momentum (2,)).
+        touchdowns: per touch-down (step time [s], stance 0 left / 1 right, alip_c (2), alip_l (2), target xy (2)).
     """
 
-    stance: str | None = None
+    stance: Side | None = None
     t_step: float = 0.0
     step_s: float = 0.35
     lift_pos: np.ndarray = field(default_factory=lambda: np.zeros(3))
@@ -88,9 +90,10 @@ class GaitState:
     contact_xy: np.ndarray = field(default_factory=lambda: np.zeros(2))
     footsteps: list[np.ndarray] = field(default_factory=list)
     ds_left: float = 0.0
-    leaving: str | None = None
+    leaving: Side | None = None
     alip_c: np.ndarray = field(default_factory=lambda: np.zeros(2))
     alip_l: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    touchdowns: list[tuple[float, ...]] = field(default_factory=list)
 
 
 class WalkController:
@@ -159,9 +162,9 @@ class WalkController:
         self.last_tau = sol.tau
         return sol.tau, True
 
-    def _start_step(self, stance: str, t: float) -> None:
+    def _start_step(self, stance: Side, t: float) -> None:
         st = self.state
-        swing = "right" if stance == "left" else "left"
+        swing: Side = "right" if stance == "left" else "left"
         st.stance = stance
         st.t_step = 0.0
         st.step_s = self.gait.step_time(self.speed)
@@ -172,8 +175,9 @@ class WalkController:
     def _walk_reference(self, ref: WbcReference, speed: float, feet_force: dict[str, float]) -> None:
         w, st, gait = self.wbc, self.state, self.gait
         stance = st.stance
-        assert stance is not None
-        swing = "right" if stance == "left" else "left"
+        if stance is None:  # pragma: no cover - called only while walking
+            return
+        swing: Side = "right" if stance == "left" else "left"
         st.t_step += self.dt
         if st.ds_left > 0:  # double support after a touch-down: unload the leaving foot
             st.ds_left -= self.dt
@@ -206,15 +210,16 @@ class WalkController:
         ref.swing_R[swing] = self._yaw_R()
         self._com_task(ref, stance, speed)
 
-    def _touchdown(self, stance: str, swing: str) -> None:
+    def _touchdown(self, stance: Side, swing: Side) -> None:
         st = self.state
         self.steps += 1
         st.footsteps.append(self.wbc.feet[swing][0].copy())
+        st.touchdowns.append((st.t_step, 0.0 if stance == "left" else 1.0, *st.alip_c, *st.alip_l, *st.target[:2]))
         st.leaving = stance
         st.ds_left = DOUBLE_SUPPORT_S
         self._start_step(swing, 0.0)
 
-    def _com_task(self, ref: WbcReference, stance: str, speed: float) -> None:
+    def _com_task(self, ref: WbcReference, stance: Side, speed: float) -> None:
         """CoM reference: constant height; horizontally the ALIP's own acceleration plus a sagittal speed term."""
         w = self.wbc
         st = self.state
@@ -303,6 +308,7 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
     feet_body = _foot_bodies(robot, model)
     effort = np.asarray(robot.motor_effort, float)
     peak = np.zeros(len(effort))
+    peak_cmd = np.zeros(len(effort))
     residuals: list[float] = []
     n_ctrl = int(round(config.duration_s / control_dt))
     z0 = float(data.qpos[ix.root_q + 2])
@@ -335,6 +341,7 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
             feet_force[side] = fz
         tau, _ok = ctl.step(t, q, v, feet_force)
         data.ctrl[:] = robot.ctrl(model, data, tau)
+        np.maximum(peak_cmd, np.abs(data.ctrl[ix.actuators]) / effort, out=peak_cmd)
         data.xfrc_applied[torso, :3] = 0.0
         for p in config.pushes:
             if p.at_s <= t < p.at_s + p.duration_s:
@@ -399,11 +406,14 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
         steady_speed_mps=steady,
     )
     result.extra["qp_failures"] = ctl.qp_failures
+    result.extra["qp_unpolished"] = ctl.wbc.unpolished
+    result.extra["peak_command_ratio"] = {n: float(r) for n, r in zip(names, peak_cmd, strict=True)}
     result.extra["simulated_s"] = t_end
     result.extra["footsteps"] = [list(map(float, p)) for p in ctl.state.footsteps]
     if record:
         arrays = {k: np.asarray(v, dtype=float) for k, v in rec.items()}
         arrays["footsteps"] = np.asarray(ctl.state.footsteps, dtype=float).reshape(-1, 3)
+        arrays["touchdowns"] = np.asarray(ctl.state.touchdowns, dtype=float).reshape(-1, 8)
         result.extra["record"] = arrays
     return result
 

@@ -201,6 +201,8 @@ class WholeBodyQP:
         self.mass = float(sum(i.mass for i in model.inertias))
         self.zero_v = np.zeros(self.nv)
         self._qps: dict[tuple[bool, bool], Any] = {}
+        #: solved steps whose KKT polish did not verify (proxsuite's own solution was used)
+        self.unpolished = 0
         self._lwa = pin.LOCAL_WORLD_ALIGNED
         self._world = pin.Convention.WORLD
         self._solved = proxqp.QPSolverOutput.PROXQP_SOLVED
@@ -372,6 +374,88 @@ class WholeBodyQP:
             qp.update(pb.H, pb.g, pb.A, pb.b, pb.C, pb.l, pb.u, update_preconditioner=True)
         return qp
 
+    def _polish(self, pb: WbcProblem, x: np.ndarray, z: np.ndarray) -> np.ndarray | None:
+        """The exact solution on proxsuite's active set, by one KKT solve in numpy; None if it does not verify.
+
+        proxsuite's dense solver vectorises differently with the alignment of its buffers, so its last bits
+        vary from run to run; the KKT solve on the (identical) active set makes the result a deterministic
+        function of the problem (same seed, same run), and exact to round-off. A corner whose normal force
+        sits at zero gets its whole force fixed at zero (its friction rows are then redundant).
+        """
+        Cx = pb.C @ x
+        tol = 1e-6
+        lower = (Cx - pb.l < tol) & (z < -1e-9)
+        upper = (pb.u - Cx < tol) & (z > 1e-9)
+        n_corner = pb.nf // 3
+        fz_rows = 5 * np.arange(n_corner) + 4
+        zero = Cx[fz_rows] < tol  # corners that carry nothing: fix their whole force at zero
+        for i in range(n_corner // 4):  # so does a foot whose total normal force is held at zero
+            r = 5 * n_corner + i
+            if pb.u[r] <= 1e-9:
+                zero[4 * i: 4 * i + 4] = True
+                upper[r] = lower[r] = False
+        for _ in range(8):  # refine the active set: add what the KKT point violates, drop wrong-signed rows
+            for k in np.flatnonzero(zero):
+                lower[5 * k: 5 * k + 5] = False
+                upper[5 * k: 5 * k + 5] = False
+            xp, lam, act, lam_z = self._kkt(pb, lower, upper, zero)
+            if xp is None:
+                return None
+            Cxp = pb.C @ xp
+            lo_v = Cxp < pb.l - 1e-9
+            up_v = Cxp > pb.u + 1e-9
+            wrong = np.zeros_like(lower)
+            if act.size:
+                wrong[act] = np.where(lower[act], lam > 1e-9, lam < -1e-9)
+            zk = np.flatnonzero(zero)
+            release = np.zeros_like(zero)
+            release[zk] = lam_z > 1e-9  # the ground would have to pull on this corner: let it carry force
+            release &= np.array([pb.u[5 * n_corner + k // 4] > 1e-9 for k in range(n_corner)], dtype=bool)
+            if not (lo_v.any() or up_v.any() or wrong.any() or release.any()):
+                return xp
+            lower = (lower | lo_v) & ~wrong
+            upper = (upper | up_v) & ~wrong
+            zero &= ~release
+        return None
+
+    def _kkt(self, pb: WbcProblem, lower: np.ndarray, upper: np.ndarray, zero: np.ndarray):
+        """KKT point with rows ``lower`` / ``upper`` of C at their bounds and the ``zero`` corners' forces at 0.
+
+        Returns (x, multipliers of the held rows, their indices, multipliers of the zero corners' f_z);
+        x is None when the system is singular.
+        """
+        nv = pb.nv
+        rows = [pb.A]
+        rhs = [pb.b]
+        act = np.flatnonzero(lower | upper)
+        if act.size:
+            rows.append(pb.C[act])
+            rhs.append(np.where(lower[act], pb.l[act], pb.u[act]))
+        zc = np.flatnonzero(zero)
+        if zc.size:
+            E = np.zeros((3 * zc.size, pb.H.shape[0]))
+            for i, k in enumerate(zc):
+                E[3 * i: 3 * i + 3, nv + 3 * k: nv + 3 * k + 3] = np.eye(3)
+            rows.append(E)
+            rhs.append(np.zeros(3 * zc.size))
+        G = np.vstack(rows)
+        n, m = pb.H.shape[0], G.shape[0]
+        K = np.zeros((n + m, n + m))
+        K[:n, :n] = pb.H
+        K[:n, n:] = G.T
+        K[n:, :n] = G
+        try:
+            sol = np.linalg.solve(K, np.concatenate([-pb.g, *rhs]))
+        except np.linalg.LinAlgError:
+            return None, None, act, None
+        if not np.all(np.isfinite(sol)):
+            return None, None, act, None
+        # KKT: H x + g + Gᵀ λ = 0: a lower bound holds back with λ <= 0, an upper one with λ >= 0
+        ne = pb.A.shape[0]
+        lam = sol[n + ne: n + ne + act.size]
+        lam_z = sol[n + ne + act.size + 2: n + m: 3] if zc.size else np.zeros(0)
+        return sol[:n], lam, act, lam_z
+
     def solve(self, pb: WbcProblem) -> WbcSolution:
         """Solve ``pb``; the joint and motor torques come from the actuated rows of the dynamics."""
         qp = self._qp(pb)
@@ -387,6 +471,12 @@ class WholeBodyQP:
             iterations += int(qp.results.info.iter)
         x = np.array(qp.results.x)
         ok = qp.results.info.status == self._solved and bool(np.all(np.isfinite(x)))
+        if ok:
+            polished = self._polish(pb, x, np.array(qp.results.z))
+            if polished is not None:
+                x = polished
+            else:
+                self.unpolished += 1
         nv = pb.nv
         a, f = x[:nv], x[nv:]
         tau = pb.M[6:] @ a + pb.h[6:] - pb.Jc[:, 6:].T @ f
