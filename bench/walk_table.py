@@ -124,7 +124,7 @@ def table_markdown(data: dict[str, Any]) -> str:
             at = next((t for t in s["trials"] if found is not None and t["value"] == found), None)
             peak = "-" if at is None or at["peak_motor"] is None else \
                 f"{at['peak_motor']} {at['peak_torque_ratio']:.2f} of its limit"
-            lo, hi = s["bracket"]
+            lo, hi = ("-" if b is None else f"{b:g}" for b in s["bracket"])
             shown = "none" if found is None else f"{found:g} {s['unit']}"
             lines.append(f"| {LABELS[name]} | {k} | {shown} | "
                          f"{lo}, {hi} | {len(s['trials'])} | {s['limited_by']} | {peak} |")
@@ -170,7 +170,8 @@ def main(argv: list[str] | None = None) -> int:
     if data.get("seed", args.seed) != args.seed:
         data = {"robots": {}}
     data["seed"] = args.seed
-    speed_spec, push_spec = SearchSpec(kind="max-speed"), SearchSpec(kind="max-push")
+    speed_spec = SearchSpec(kind="max-speed", trial_s=args.trial_s)
+    push_spec = SearchSpec(kind="max-push", trial_s=args.trial_s)
     data["spec"] = {
         "speed_grid": f"{speed_spec.grid()[0]:g} to {speed_spec.grid()[-1]:g} m/s in steps of "
                       f"{speed_spec.defaults.resolution:g} m/s",
