@@ -501,3 +501,31 @@ def test_the_right_leg_is_the_mirror_image_of_the_left(design, variant):
             assert np.allclose(Ir, M @ Il @ M, atol=1e-12), name
             checked += 1
     assert checked >= 4 * (24 if variant == "decart" else 6)
+
+
+def test_plant_timestep_keeps_the_rod_loops_closed_in_a_fast_leg_swing(decart):
+    """Default timestep: a 2 Hz, ±0.6 rad leg-pitch and leg-length swing (ankle at 3 Hz) keeps p99 < 1e-5 m.
+
+    Gravity off, torso floating, PD through ctrl(); 1 s. The walking issue asks p99 <= 1e-4 m while walking.
+    """
+    m, d = _plant(decart)
+    m.opt.gravity[:] = 0.0
+    d.qpos[:] = decart.plant_qpos(m, decart.q_standing)
+    mujoco.mj_forward(m, d)
+    kp = np.array([300.0, 300, 300, 600, 60, 60] * 2)
+    kd = np.array([10.0, 10, 10, 20, 2, 2] * 2)
+    ts = m.opt.timestep
+    res = []
+    for k in range(round(1.0 / ts)):
+        t = k * ts
+        q, v = decart.state(m, d)
+        target = decart.q_standing[7:].copy()
+        s2 = np.sin(2 * np.pi * 2 * t)
+        target[2], target[3] = 0.6 * s2, -0.75 + 0.6 * s2
+        target[4], target[5] = 0.3 * np.sin(2 * np.pi * 1.5 * t), target[3] - target[2] + 0.3 * np.sin(6 * np.pi * t)
+        d.ctrl[:] = decart.ctrl(m, d, kp * (target - q[7:]) - kd * v[6:])
+        mujoco.mj_step(m, d)
+        res.append(decart.loop_residual(m, d))
+    q, v = decart.state(m, d)
+    assert np.abs(v[6:]).max() > 3.0  # it really swung
+    assert np.percentile(res, 99) < 1e-5

@@ -22,8 +22,9 @@ reach 0.08 m to either side of the yaw axis (the leg-pitch motor), so two legs n
 0.16 m; the G1's hip joints are 0.129 m apart. Foot contact: four spheres of radius 5 mm at
 the corners of the design's foot (``foot_length`` x ``foot_width``, ``foot_forward_offset``
 ahead of the ankle), their lowest points on the sole plane, as the G1's URDF does (four 5 mm
-spheres per foot). Friction 0.8 (sliding) is our choice for a rubber sole on a dry floor;
-the soles' geoms have contact priority 1, so their friction is used whatever the ground's.
+spheres per foot). Plant timestep 0.5 ms (``timestep_s``: why, there). Friction 0.8 (sliding)
+is our choice for a rubber sole on a dry floor; the soles' geoms have contact priority 1, so
+their friction is used whatever the ground's.
 """
 
 from __future__ import annotations
@@ -67,7 +68,10 @@ class BipedOptions:
         hip_width_m: distance between the two hip yaw axes [m]; the hips sit at y = ±hip_width_m / 2.
         friction: sliding friction coefficient of the soles.
         contact_radius_m: radius of the four corner spheres of each foot [m].
-        timestep_s: MuJoCo integration step of the plant [s]; the loops' time constant is 2 steps.
+        timestep_s: MuJoCo integration step of the plant [s]; the loops' time constant is 2 steps. 0.5 ms
+            keeps the rod loops closed while walking (measured at 0.5 m/s: p99 residual 2.8e-5 m; at 1 ms
+            it was 1.1e-4 m, over the walking issue's 1e-4 m, the pushrod loops the worst); the leg-alone
+            MJCF uses 0.25 ms.
     """
 
     torso_mass_kg: float = 14.2
@@ -79,7 +83,7 @@ class BipedOptions:
     hip_width_m: float = 0.2
     friction: float = 0.8
     contact_radius_m: float = 0.005
-    timestep_s: float = 0.001
+    timestep_s: float = 0.0005
 
     def __post_init__(self) -> None:
         """Validate every number (InvalidInput naming the value and its valid range)."""
