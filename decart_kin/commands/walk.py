@@ -9,7 +9,8 @@ A push ``N@T[:sagittal|lateral]`` is a force of N newtons on the torso from time
 seconds (default 0.2): + is forward (sagittal, the default) or to the left (lateral). ``--terrain
 rough:H`` is a heightfield of heights within +-H m (0 to 0.1), drawn from ``--seed``.
 
-Searches (bisection; each trial a fresh seeded run of ``--duration`` seconds, default 10)::
+Searches (bisection; each trial a fresh seeded run of 10 s, a max-speed trial at least twice the speed
+ramp, or of ``--duration`` seconds)::
 
     decart walk --find max-speed [--terrain rough:0.05] [--workers N | --scheduler tcp://HOST:PORT]
     decart walk --find max-push --direction sagittal|lateral [--speed 0.5]
@@ -51,7 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--speed", metavar="V", help="commanded forward speed [m/s], 0 to 3 (default 0.5; with "
                    "--find max-push: the walking speed of the push trials)")
     p.add_argument("--duration", metavar="S", help="simulated time [s], 0.1 to 120 (default 10; with --find: "
-                   "the length of every trial)")
+                   "the length of every trial, default 10 s or twice the speed ramp)")
     p.add_argument("--serial", action="store_true", help="DecARt-S, the serial twin of the design")
     add_design_arg(p)
     p.add_argument("--robot", metavar="NAME", help="decart (default), decart_s or g1 ("
