@@ -91,11 +91,16 @@ def ankle_jacobian(core: LinkageCore, roll: float, pitch: float) -> np.ndarray:
     about 0.5 ms a call, which a 500 Hz controller cannot spend. ``tests/test_biped.py`` holds the two
     equal, and both against finite differences of the plant's loops.
     """
+    return np.array(_ankle_jacobian(core, float(roll), float(pitch))).reshape(2, 2)
+
+
+def _ankle_jacobian(core: LinkageCore, roll: float, pitch: float) -> list[float]:
+    """:func:`ankle_jacobian` as a flat list [J00, J01, J10, J11] of plain floats."""
     g = core.g
     r, rho, l2 = g.lever_radius, core.rho, core.l2
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    J = np.empty((2, 2))
-    for i, s in enumerate(SIGNS):
+    J: list[float] = []
+    for s in SIGNS:
         fx, fy, fz, y = g.foot_x, s * g.foot_lateral_offset, g.foot_z, s * g.lateral_offset
         px, pz = fx * cp + fz * sp, -fx * sp + fz * cp
         qx, qz = -fx * sp + fz * cp, -fx * cp - fz * sp
@@ -109,8 +114,8 @@ def ankle_jacobian(core: LinkageCore, roll: float, pitch: float) -> np.ndarray:
         ca, sa = math.cos(alpha), math.sin(alpha)
         d = (F[0] - r * ca, F[1] - y, F[2] + r * sa)
         den = d[0] * (-r * sa) + d[2] * (-r * ca)
-        J[i, 0] = (d[0] * dFr[0] + d[1] * dFr[1] + d[2] * dFr[2]) / den
-        J[i, 1] = (d[0] * dFp[0] + d[1] * dFp[1] + d[2] * dFp[2]) / den
+        J.append((d[0] * dFr[0] + d[1] * dFr[1] + d[2] * dFr[2]) / den)
+        J.append((d[0] * dFp[0] + d[1] * dFp[1] + d[2] * dFp[2]) / den)
     return J
 
 
@@ -241,7 +246,8 @@ class WalkingRobot:
         ix = self.index(mj_model)
         if ix.loop_s1.size == 0:
             return 0.0
-        return float(np.linalg.norm(mj_data.site_xpos[ix.loop_s1] - mj_data.site_xpos[ix.loop_s2], axis=1).max())
+        diff = mj_data.site_xpos[ix.loop_s1] - mj_data.site_xpos[ix.loop_s2]
+        return float(np.sqrt((diff * diff).sum(axis=1).max()))
 
     def plant_qpos(self, mj_model: mujoco.MjModel, q: np.ndarray) -> np.ndarray:
         """A plant qpos for controller ``q`` (passive joints at their model defaults here)."""
@@ -294,6 +300,8 @@ class DecartRobot(WalkingRobot):
     variant: Variant = "decart"
     options: BipedOptions = field(default_factory=BipedOptions)
     _ranges: list[tuple[float, float]] | None = field(default=None, repr=False)
+    _last_map: tuple[bytes, np.ndarray] | None = field(default=None, repr=False)
+    _core: LinkageCore | None = field(default=None, repr=False)
 
     def __reduce__(self) -> tuple[Any, ...]:
         """Pickled as (design TOML, variant, options) and rebuilt by :func:`decart_robot` on the other side."""
@@ -304,36 +312,49 @@ class DecartRobot(WalkingRobot):
             raise DecartError("DecartRobot without a design")
         return self.design
 
+    def _pose(self, q: np.ndarray) -> list[list[float]]:
+        if self._ranges is None:
+            wr = working_range(self._design())
+            self._ranges = [wr["leg_length"], wr["ankle_roll"], wr["ankle_pitch"]]
+        values = q[10:13].tolist(), q[16:19].tolist()
+        return [[min(max(v, lo), hi) for v, (lo, hi) in zip(leg, self._ranges, strict=True)] for leg in values]
+
     def rod_pose(self, q: np.ndarray) -> np.ndarray:
         """(2, 3) (leg_length, ankle_roll, ankle_pitch) of each leg at controller q, clamped into the rods' range.
 
         A controller state may overshoot a range by a little; the rods are then evaluated at the
         nearest pose they serve (as FAST's ``ankle_limits=rods`` does).
         """
-        if self._ranges is None:
-            wr = working_range(self._design())
-            self._ranges = [wr["leg_length"], wr["ankle_roll"], wr["ankle_pitch"]]
-        out = np.empty((2, 3))
-        for s in range(2):
-            j = 7 + 6 * s
-            for k, (lo, hi) in enumerate(self._ranges):
-                out[s, k] = min(max(float(q[j + 3 + k]), lo), hi)
-        return out
+        return np.array(self._pose(np.asarray(q, dtype=float)))
 
     def motor_map(self, q: np.ndarray) -> np.ndarray:
-        """A (12, 12): motor torques = A @ joint torques; DecARt's ankle motors through the rods (module docstring)."""
-        A = np.eye(12)
+        """A (12, 12): motor torques = A @ joint torques; DecARt's ankle motors through the rods (module docstring).
+
+        The last result is kept for the same q (a control step asks for it from the QP and from ``ctrl``).
+        """
         if self.variant != "decart":
-            return A
-        pose = self.rod_pose(np.asarray(q, dtype=float))
-        core = linkage_core(self._design())
-        Jk = np.full(2, MOTOR_PER_KNEE)
+            return np.eye(12)
+        q = np.asarray(q, dtype=float)
+        key = q.tobytes()
+        if self._last_map is not None and self._last_map[0] == key:
+            return self._last_map[1].copy()
+        pose = self._pose(q)
+        if self._core is None:
+            self._core = linkage_core(self._design())
+        core = self._core
+        A = np.eye(12)
         for s in range(2):
             o = 6 * s
-            JaiT = np.linalg.inv(ankle_jacobian(core, pose[s, 1], pose[s, 2])).T
-            A[o + 4 : o + 6, o + 4 : o + 6] = JaiT  # rows motor a, b; columns roll, pitch
-            A[o + 3, o + 4 : o + 6] = -(Jk @ JaiT)
-        return A
+            a, b, c, d = _ankle_jacobian(core, pose[s][1], pose[s][2])
+            det = a * d - b * c
+            # J_a^-T in closed form: rows motor a, b; columns roll, pitch
+            A[o + 4, o + 4], A[o + 4, o + 5] = d / det, -c / det
+            A[o + 5, o + 4], A[o + 5, o + 5] = -b / det, a / det
+            # leg-length motor row: -(J_k J_a^-T), J_k = (-1, -1)
+            A[o + 3, o + 4] = -MOTOR_PER_KNEE * (A[o + 4, o + 4] + A[o + 5, o + 4])
+            A[o + 3, o + 5] = -MOTOR_PER_KNEE * (A[o + 4, o + 5] + A[o + 5, o + 5])
+        self._last_map = (key, A)
+        return A.copy()
 
     def plant_qpos(self, mj_model: mujoco.MjModel, q: np.ndarray) -> np.ndarray:
         """A plant qpos for controller ``q`` with every loop closed (DecARt; DecARt-S has no loops).
