@@ -529,3 +529,16 @@ def test_plant_timestep_keeps_the_rod_loops_closed_in_a_fast_leg_swing(decart):
     q, v = decart.state(m, d)
     assert np.abs(v[6:]).max() > 3.0  # it really swung
     assert np.percentile(res, 99) < 1e-5
+
+
+def test_a_design_without_rods_has_no_decart_biped_but_a_serial_one(design):
+    import dataclasses
+
+    from decart_kin.errors import InvalidDesign
+
+    bare = dataclasses.replace(design, rods=None)
+    with pytest.raises(InvalidDesign, match="rods"):
+        decart_robot(bare)
+    with pytest.raises(InvalidDesign, match="rods"):
+        biped_spec(bare)
+    assert decart_robot(bare, "serial").spec().compile().nu == 12

@@ -36,7 +36,7 @@ import numpy as np
 
 from ..conventions import ACTUATED_JOINTS, MOTORS, SERIAL_ACTUATED_JOINTS
 from ..design import Design, dumps, loads
-from ..errors import DecartError, InvalidInput
+from ..errors import DecartError, InvalidDesign, InvalidInput
 from ..mjcf.linkage import LOOPS
 from ..mjcf.sim import assembled_qpos
 from ..rods import LinkageCore, linkage_core, working_range
@@ -420,6 +420,8 @@ def decart_robot(design: Design, variant: Variant = "decart", options: BipedOpti
 
     options = options or BipedOptions()
     variant = check_variant(variant)
+    if variant == "decart" and design.rods is None:
+        raise InvalidDesign(["rods: the DecARt biped needs the [rods] section (the ankle linkage)"])
     urdf = biped_urdf_bytes(design, variant, options).decode("utf-8")
     model = pin.buildModelFromXML(urdf, pin.JointModelFreeFlyer(), mimic=True)
     leg_joints = ACTUATED_JOINTS if variant == "decart" else SERIAL_ACTUATED_JOINTS
