@@ -144,7 +144,8 @@ class WalkingRobot:
         left_foot_frame: Pinocchio frame of the left sole.
         right_foot_frame: Pinocchio frame of the right sole.
         foot_contacts: (4, 3) contact points in the sole frame [m].
-        foot_half_size: (length_x / 2, width_y / 2) of the foot [m].
+        foot_half_size: (length_x / 2, width_y / 2) of the foot [m], about the middle of the contact points,
+            which need not be the sole frame's origin (DecARt: 0.03 m ahead of it; ``foot_contacts`` are exact).
         friction: sliding friction coefficient of the soles in the plant.
         q_standing: controller q (7 + n) of a standing pose, soles flat on z = 0.
         motor_names: the plant's actuators, in ctrl order.
