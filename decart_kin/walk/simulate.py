@@ -120,6 +120,7 @@ class WalkController:
         self.steps = 0
         self.qp_failures = 0
         self.last_tau = np.zeros(robot.nv - 6)
+        self.motor_map = np.eye(len(robot.motor_names), robot.nv - 6)
 
     # -------------------------------------------------------------- helpers
     def _contact_point(self, side: str) -> np.ndarray:
@@ -134,7 +135,9 @@ class WalkController:
 
     def _momentum_about(self, point: np.ndarray) -> np.ndarray:
         w = self.wbc
-        return w.hg_ang + w.mass * np.cross(w.com - point, w.vcom)
+        r, u = w.com - point, w.vcom
+        return w.hg_ang + w.mass * np.array([r[1] * u[2] - r[2] * u[1], r[2] * u[0] - r[0] * u[2],
+                                             r[0] * u[1] - r[1] * u[0]])
 
     # -------------------------------------------------------------- one step
     def step(self, t: float, q: np.ndarray, v: np.ndarray, feet_force: dict[str, float]) -> tuple[np.ndarray, bool]:
@@ -154,7 +157,8 @@ class WalkController:
                            com_acc=np.zeros(3), torso_R=self._yaw_R(), q_joints=self.q_post)
         if st.stance is not None:
             self._walk_reference(ref, speed, feet_force)
-        pb = w.build(q, v, ref, self.robot.motor_map(q), updated=True)
+        self.motor_map = self.robot.motor_map(q)
+        pb = w.build(q, v, ref, self.motor_map, updated=True)
         sol = w.solve(pb)
         if not sol.ok:
             self.qp_failures += 1
@@ -322,6 +326,7 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
     fell_at: float | None = None
     limited_by = "ran the whole duration"
     force6 = np.zeros(6)
+    ctrl = np.zeros(model.nu)
     t = 0.0
     k = 0
     wall0 = time.perf_counter()
@@ -340,7 +345,10 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
                     fz += abs(force6[0])
             feet_force[side] = fz
         tau, _ok = ctl.step(t, q, v, feet_force)
-        data.ctrl[:] = robot.ctrl(model, data, tau)
+        # robot.ctrl's mapping (motor torques = motor_map(q) @ joint torques, in actuator order) with the
+        # motor map the QP was bounded with at this very state, computed once per control step
+        ctrl[ix.actuators] = ctl.motor_map @ tau
+        data.ctrl[:] = ctrl
         np.maximum(peak_cmd, np.abs(data.ctrl[ix.actuators]) / effort, out=peak_cmd)
         data.xfrc_applied[torso, :3] = 0.0
         for p in config.pushes:

@@ -54,7 +54,7 @@ class WbcParams:
         accel_weight: regularisation of the accelerations.
         contact_kd: damping of the stance foot's residual velocity [1/s].
         torque_margin: the motors' limits are used times this factor.
-        eps_abs: proxsuite's absolute tolerance.
+        eps_abs: proxsuite's absolute tolerance (its active set is then solved exactly, see ``_polish``).
     """
 
     com_kp: float = 100.0
@@ -76,7 +76,7 @@ class WbcParams:
     accel_weight: float = 1e-6
     contact_kd: float = 20.0
     torque_margin: float = 0.98
-    eps_abs: float = 1e-9
+    eps_abs: float = 1e-6
 
 
 @dataclass
@@ -201,8 +201,12 @@ class WholeBodyQP:
         self.mass = float(sum(i.mass for i in model.inertias))
         self.zero_v = np.zeros(self.nv)
         self._qps: dict[tuple[bool, bool], Any] = {}
+        self._templates: dict[Any, dict[str, np.ndarray]] = {}
         #: solved steps whose KKT polish did not verify (proxsuite's own solution was used)
         self.unpolished = 0
+        #: steps solved by the active-set refinement alone (no proxsuite call)
+        self.active_set_steps = 0
+        self._guess: dict[tuple[bool, bool], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._lwa = pin.LOCAL_WORLD_ALIGNED
         self._world = pin.Convention.WORLD
         self._solved = proxqp.QPSolverOutput.PROXQP_SOLVED
@@ -253,40 +257,38 @@ class WholeBodyQP:
         ``updated``: :meth:`update` was already called at this (q, v).
         """
         pin, P = self.pin, self.params
-        nv, nj = self.nv, self.nj
+        nv = self.nv
         if not updated:
             self.update(q, v)
         stance = (bool(ref.stance[0]), bool(ref.stance[1]))
         sides = [s for s, on in zip(SIDES, stance, strict=True) if on]
         nf = 12 * len(sides)
         n = nv + nf
-        H = np.zeros((n, n))
-        g = np.zeros(n)
-
-        def add(rows_a: np.ndarray, target: np.ndarray, w: float | np.ndarray) -> None:
-            # w |rows_a · a - target|² over the acceleration block
-            W = np.broadcast_to(np.asarray(w, float), target.shape)
-            Aw = rows_a * W[:, None]
-            H[:nv, :nv] += rows_a.T @ Aw
-            g[:nv] -= Aw.T @ target
-
+        tpl = self._template(stance, n_motors=np.shape(motor_map)[0])
+        rows: list[np.ndarray] = []  # task rows over a, their targets and weights
+        tgts: list[np.ndarray] = []
+        wts: list[np.ndarray | float] = []
         # CoM
         a_com = ref.com_acc + P.com_kp * (ref.com_pos - self.com) + P.com_kd * (ref.com_vel - self.vcom)
-        add(self.Jcom, a_com - self.acom0, np.asarray(P.com_weight))
+        rows.append(self.Jcom)
+        tgts.append(a_com - self.acom0)
+        wts.append(np.asarray(P.com_weight, float))
         # centroidal angular momentum damping
         if P.ang_mom_weight > 0:
-            add(self.Ag_ang, -P.ang_mom_kd * self.hg_ang - self.dhg0_ang, P.ang_mom_weight)
+            rows.append(self.Ag_ang)
+            tgts.append(-P.ang_mom_kd * self.hg_ang - self.dhg0_ang)
+            wts.append(P.ang_mom_weight)
         # torso orientation
-        pin_d = self.data
-        Jt = pin.getJointJacobian(self.model, pin_d, self.torso_joint, self._lwa)[3:]
-        R_t = pin_d.oMi[self.torso_joint].rotation
-        w_t = Jt @ v
-        acc_t = pin.getClassicalAcceleration(self.model, pin_d, self.torso_joint, self._lwa).angular
-        al_t = P.torso_kp * pin.log3(ref.torso_R @ R_t.T) - P.torso_kd * w_t
-        add(Jt, al_t - acc_t, P.torso_weight)
+        d = self.data
+        Jt = pin.getJointJacobian(self.model, d, self.torso_joint, self._lwa)[3:]
+        R_t = d.oMi[self.torso_joint].rotation
+        acc_t = pin.getClassicalAcceleration(self.model, d, self.torso_joint, self._lwa).angular
+        rows.append(Jt)
+        tgts.append(P.torso_kp * pin.log3(ref.torso_R @ R_t.T) - P.torso_kd * (Jt @ v) - acc_t)
+        wts.append(P.torso_weight)
         # feet
         feet: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-        Jc_rows = []
+        Jc_blocks = []
         A_contact = []
         b_contact = []
         for s in SIDES:
@@ -295,67 +297,99 @@ class WholeBodyQP:
             if s in sides:
                 A_contact.append(J6)
                 b_contact.append(-drift - P.contact_kd * (J6 @ v))
-                for c in self.corners:
-                    r = R @ c
-                    Jc_rows.append(J6[:3] - skew(r) @ J6[3:])
+                rc = self.corners @ R.T  # (4, 3) corner offsets, world axes
+                # v_corner = v_lin + ω × r = v_lin - [r]× ω
+                S = np.zeros((4, 3, 3))
+                S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -rc[:, 2], rc[:, 1], -rc[:, 0]
+                S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = rc[:, 2], -rc[:, 1], rc[:, 0]
+                Jc_blocks.append((J6[:3][None] - S @ J6[3:]).reshape(12, nv))
             elif s in ref.swing_pos:
                 vf = J6 @ v
                 a_lin = (ref.swing_acc[s] + P.swing_kp * (ref.swing_pos[s] - p)
                          + P.swing_kd * (ref.swing_vel[s] - vf[:3]))
-                add(J6[:3], a_lin - drift[:3], P.swing_weight)
                 R_ref = ref.swing_R.get(s, R)
                 al = P.swing_kp * pin.log3(R_ref @ R.T) - P.swing_kd * vf[3:]
-                add(J6[3:], al - drift[3:], P.swing_rot_weight)
+                rows.append(J6)
+                tgts.append(np.concatenate([a_lin, al]) - drift)
+                wts.append(np.array([P.swing_weight] * 3 + [P.swing_rot_weight] * 3))
         # posture
-        Sj = np.zeros((nj, nv))
-        Sj[:, 6:] = np.eye(nj)
         dq = pin.difference(self.model, q, np.concatenate([q[:7], ref.q_joints]))[6:]
-        add(Sj, P.posture_kp * dq - P.posture_kd * v[6:], P.posture_weight)
-        # regularisation
-        H[:nv, :nv] += P.accel_weight * np.eye(nv)
-        H[nv:, nv:] += P.force_weight * np.eye(nf)
+        rows.append(tpl["Sj"])
+        tgts.append(P.posture_kp * dq - P.posture_kd * v[6:])
+        wts.append(P.posture_weight)
+        T = np.vstack(rows)
+        tg = np.concatenate(tgts)
+        wv = np.concatenate([w if isinstance(w, np.ndarray) else np.full(t.shape[0], w)
+                             for w, t in zip(wts, tgts, strict=True)])
+        Tw = T * wv[:, None]
+        H = tpl["H0"].copy()
+        H[:nv, :nv] += T.T @ Tw
+        g = np.zeros(n)
+        g[:nv] = -(Tw.T @ tg)
 
-        Jc = np.vstack(Jc_rows) if Jc_rows else np.zeros((0, nv))
+        Jc = np.vstack(Jc_blocks) if Jc_blocks else np.zeros((0, nv))
         # equalities: base dynamics and contact accelerations
-        A = np.zeros((6 + 6 * len(sides), n))
-        b = np.zeros(A.shape[0])
+        A = tpl["A0"].copy()
+        b = np.empty(A.shape[0])
         A[:6, :nv] = self.M[:6]
         A[:6, nv:] = -Jc[:, :6].T
         b[:6] = -self.h[:6]
         for i, (Jf, bf) in enumerate(zip(A_contact, b_contact, strict=True)):
             A[6 + 6 * i: 12 + 6 * i, :nv] = Jf
             b[6 + 6 * i: 12 + 6 * i] = bf
-        # inequalities: friction pyramids, normal force, motor torques
+        # inequalities: friction pyramids and normal forces (constant rows), foot loads, motor torques
         motor_map = np.asarray(motor_map, dtype=float)
-        n_m = motor_map.shape[0]
-        n_corner = 4 * len(sides)
-        C = np.zeros((5 * n_corner + len(sides) + n_m, n))
-        lo = np.full(C.shape[0], -BIG)
-        hi = np.zeros(C.shape[0])
-        mu = self.mu
-        for k in range(n_corner):
-            ix, iy, iz = nv + 3 * k, nv + 3 * k + 1, nv + 3 * k + 2
-            r0 = 5 * k
-            C[r0, ix], C[r0, iz] = 1.0, -mu
-            C[r0 + 1, ix], C[r0 + 1, iz] = -1.0, -mu
-            C[r0 + 2, iy], C[r0 + 2, iz] = 1.0, -mu
-            C[r0 + 3, iy], C[r0 + 3, iz] = -1.0, -mu
-            C[r0 + 4, iz] = 1.0
-            lo[r0 + 4], hi[r0 + 4] = 0.0, BIG
-        r = 5 * n_corner
+        C = tpl["C0"].copy()
+        lo = tpl["l0"].copy()
+        hi = tpl["u0"].copy()
+        r = 5 * 4 * len(sides)
         for i, s in enumerate(sides):
-            C[r + i, nv + 12 * i + 2: nv + 12 * (i + 1): 3] = 1.0
             fmax = ref.fz_max[SIDES.index(s)]
-            lo[r + i], hi[r + i] = -BIG, (fmax if math.isfinite(fmax) else BIG)
+            hi[r + i] = fmax if math.isfinite(fmax) else BIG
         r += len(sides)
-        Ma, ha, Ja = self.M[6:], self.h[6:], Jc[:, 6:].T
-        C[r:, :nv] = motor_map @ Ma
-        C[r:, nv:] = -motor_map @ Ja
-        mh = motor_map @ ha
+        C[r:, :nv] = motor_map @ self.M[6:]
+        C[r:, nv:] = -motor_map @ Jc[:, 6:].T
+        mh = motor_map @ self.h[6:]
         lo[r:] = -self.tau_max - mh
         hi[r:] = self.tau_max - mh
         return WbcProblem(H, g, A, b, C, lo, hi, self.M, self.h, Jc, motor_map, self.tau_max, stance,
                           nv, nf, self.com, self.vcom, self.hg_ang, feet)
+
+    def _template(self, stance: tuple[bool, bool], n_motors: int) -> dict[str, np.ndarray]:
+        """The rows of one contact mode that do not change from step to step (built once per mode)."""
+        key = (stance, n_motors)
+        tpl = self._templates.get(key)
+        if tpl is not None:
+            return tpl
+        nv, P = self.nv, self.params
+        n_feet = int(stance[0]) + int(stance[1])
+        nf = 12 * n_feet
+        n = nv + nf
+        n_corner = 4 * n_feet
+        H0 = np.zeros((n, n))
+        H0[:nv, :nv] = P.accel_weight * np.eye(nv)
+        H0[nv:, nv:] = P.force_weight * np.eye(nf)
+        C0 = np.zeros((5 * n_corner + n_feet + n_motors, n))
+        l0 = np.full(C0.shape[0], -BIG)
+        u0 = np.zeros(C0.shape[0])
+        mu = self.mu
+        for k in range(n_corner):
+            ix, iy, iz = nv + 3 * k, nv + 3 * k + 1, nv + 3 * k + 2
+            r0 = 5 * k
+            C0[r0, ix], C0[r0, iz] = 1.0, -mu
+            C0[r0 + 1, ix], C0[r0 + 1, iz] = -1.0, -mu
+            C0[r0 + 2, iy], C0[r0 + 2, iz] = 1.0, -mu
+            C0[r0 + 3, iy], C0[r0 + 3, iz] = -1.0, -mu
+            C0[r0 + 4, iz] = 1.0
+            l0[r0 + 4], u0[r0 + 4] = 0.0, BIG
+        r = 5 * n_corner
+        for i in range(n_feet):
+            C0[r + i, nv + 12 * i + 2: nv + 12 * (i + 1): 3] = 1.0
+        Sj = np.zeros((self.nj, nv))
+        Sj[:, 6:] = np.eye(self.nj)
+        tpl = {"H0": H0, "C0": C0, "l0": l0, "u0": u0, "A0": np.zeros((6 + 6 * n_feet, n)), "Sj": Sj}
+        self._templates[key] = tpl
+        return tpl
 
     def _qp(self, pb: WbcProblem):
         key = pb.stance
@@ -375,26 +409,42 @@ class WholeBodyQP:
         return qp
 
     def _polish(self, pb: WbcProblem, x: np.ndarray, z: np.ndarray) -> np.ndarray | None:
-        """The exact solution on proxsuite's active set, by one KKT solve in numpy; None if it does not verify.
+        """The exact solution on proxsuite's active set, by KKT solves in numpy; None if it does not verify.
 
         proxsuite's dense solver vectorises differently with the alignment of its buffers, so its last bits
         vary from run to run; the KKT solve on the (identical) active set makes the result a deterministic
-        function of the problem (same seed, same run), and exact to round-off. A corner whose normal force
-        sits at zero gets its whole force fixed at zero (its friction rows are then redundant).
+        function of the problem (same seed, same run), and exact to round-off.
         """
         Cx = pb.C @ x
         tol = 1e-6
         lower = (Cx - pb.l < tol) & (z < -1e-9)
         upper = (pb.u - Cx < tol) & (z > 1e-9)
         n_corner = pb.nf // 3
-        fz_rows = 5 * np.arange(n_corner) + 4
-        zero = Cx[fz_rows] < tol  # corners that carry nothing: fix their whole force at zero
-        for i in range(n_corner // 4):  # so does a foot whose total normal force is held at zero
+        zero = Cx[5 * np.arange(n_corner) + 4] < tol  # corners that carry nothing: their whole force is zero
+        out = self._refine(pb, lower, upper, zero)
+        if out is None:  # a weakly active row misread: every row at its bound, then none, as the guess
+            out = self._refine(pb, Cx - pb.l < tol, pb.u - Cx < tol, zero, max_iter=12)
+        if out is None:
+            out = self._refine(pb, np.zeros_like(lower), np.zeros_like(upper), zero, max_iter=16)
+        return out
+
+    def _refine(self, pb: WbcProblem, lower: np.ndarray, upper: np.ndarray, zero: np.ndarray,
+                max_iter: int = 8) -> np.ndarray | None:
+        """Active-set refinement from a guess: KKT solve, add violated rows, drop wrong-signed ones.
+
+        Returns x only when it satisfies every KKT condition of the (convex) QP: primal feasible, the
+        held rows' multipliers of the right sign, stationary by construction; so x is *the* optimum.
+        A corner in ``zero`` has its force fixed at zero (its friction rows are then redundant); its
+        ``f_z >= 0`` multiplier is checked like any held row. Leaves the final guess in ``self._guess``.
+        """
+        lower, upper, zero = lower.copy(), upper.copy(), zero.copy()
+        n_corner = pb.nf // 3
+        for i in range(n_corner // 4):  # a foot whose total normal force is held at zero carries nothing
             r = 5 * n_corner + i
             if pb.u[r] <= 1e-9:
                 zero[4 * i: 4 * i + 4] = True
                 upper[r] = lower[r] = False
-        for _ in range(8):  # refine the active set: add what the KKT point violates, drop wrong-signed rows
+        for _ in range(max_iter):
             for k in np.flatnonzero(zero):
                 lower[5 * k: 5 * k + 5] = False
                 upper[5 * k: 5 * k + 5] = False
@@ -410,8 +460,9 @@ class WholeBodyQP:
             zk = np.flatnonzero(zero)
             release = np.zeros_like(zero)
             release[zk] = lam_z > 1e-9  # the ground would have to pull on this corner: let it carry force
-            release &= np.array([pb.u[5 * n_corner + k // 4] > 1e-9 for k in range(n_corner)], dtype=bool)
+            release &= np.repeat(pb.u[5 * n_corner: 5 * n_corner + n_corner // 4] > 1e-9, 4)
             if not (lo_v.any() or up_v.any() or wrong.any() or release.any()):
+                self._guess[pb.stance] = (lower, upper, zero)
                 return xp
             lower = (lower | lo_v) & ~wrong
             upper = (upper | up_v) & ~wrong
@@ -457,7 +508,21 @@ class WholeBodyQP:
         return sol[:n], lam, act, lam_z
 
     def solve(self, pb: WbcProblem) -> WbcSolution:
-        """Solve ``pb``; the joint and motor torques come from the actuated rows of the dynamics."""
+        """Solve ``pb``; the joint and motor torques come from the actuated rows of the dynamics.
+
+        First an active-set refinement from the previous step's active set of this contact mode (usually one
+        or two KKT solves); proxsuite (warm-started, then polished on its active set) only when that does not
+        reach a point that satisfies the KKT conditions.
+        """
+        nv = pb.nv
+        guess = self._guess.get(pb.stance)
+        if guess is not None and guess[0].shape[0] == pb.C.shape[0]:
+            x = self._refine(pb, *guess, max_iter=4)
+            if x is not None:
+                self.active_set_steps += 1
+                a, f = x[:nv], x[nv:]
+                tau = pb.M[6:] @ a + pb.h[6:] - pb.Jc[:, 6:].T @ f
+                return WbcSolution(a, f, tau, pb.motor_map @ tau, True, 0)
         qp = self._qp(pb)
         qp.solve()
         iterations = int(qp.results.info.iter)
@@ -473,11 +538,22 @@ class WholeBodyQP:
         ok = qp.results.info.status == self._solved and bool(np.all(np.isfinite(x)))
         if ok:
             polished = self._polish(pb, x, np.array(qp.results.z))
+            if polished is None:  # solve again, cold and tighter, for a cleaner active set
+                guess = self.proxqp.InitialGuess
+                qp.settings.initial_guess = guess.EQUALITY_CONSTRAINED_INITIAL_GUESS
+                qp.settings.eps_abs = 1e-10
+                qp.update(pb.H, pb.g, pb.A, pb.b, pb.C, pb.l, pb.u, update_preconditioner=True)
+                qp.solve()
+                qp.settings.initial_guess = guess.WARM_START_WITH_PREVIOUS_RESULT
+                qp.settings.eps_abs = self.params.eps_abs
+                iterations += int(qp.results.info.iter)
+                if qp.results.info.status == self._solved:
+                    x = np.array(qp.results.x)
+                    polished = self._polish(pb, x, np.array(qp.results.z))
             if polished is not None:
                 x = polished
             else:
                 self.unpolished += 1
-        nv = pb.nv
         a, f = x[:nv], x[nv:]
         tau = pb.M[6:] @ a + pb.h[6:] - pb.Jc[:, 6:].T @ f
         return WbcSolution(a, f, tau, pb.motor_map @ tau, ok, iterations)
