@@ -35,6 +35,23 @@ class TeachOut(BaseModel):
     labels: list[str] = Field(default_factory=list, description="the 3D part labels shown")
 
 
+class WalkOut(BaseModel):
+    """The Walk tab's live walk (positions in the simulation's world frame: x forward, y left, z up)."""
+
+    state: str = Field(description="idle, starting, walking, stopped, finished, fell or failed")
+    running: bool = Field(description="a walking process of the tab runs")
+    t_s: float | None = Field(default=None, description="simulated time of the newest frame drawn [s]")
+    torso_pos: list[float] | None = Field(default=None, description="torso position at that frame [m]")
+    frames: int = Field(default=0, description="frames received from the simulation")
+    real_time_factor: float | None = Field(default=None, description="simulated s per wall s, last 3 s")
+    frames_drawn_per_s: float | None = Field(default=None, description="poses sent to the browser per wall s")
+    speed_cmd_mps: float | None = Field(default=None, description="commanded speed at that frame [m/s]")
+    serial: list[dict[str, Any]] = Field(default_factory=list, description="DecARt-S beside: its t_s, torso_pos")
+    push: dict[str, Any] | None = Field(default=None, description="the latest push and its outcome")
+    result: dict[str, Any] | None = Field(default=None, description="the run's `decart walk --json` when done")
+    status: str = Field(default="", description="the tab's status line")
+
+
 class TabOut(BaseModel):
     """One open explorer tab."""
 
@@ -57,6 +74,7 @@ class TabOut(BaseModel):
     error: str | None = Field(default=None, description="why this tab could not be read (its other fields empty)")
     camera: dict[str, list[float]] | None = Field(
         default=None, description="the browser's camera as it last reported it: position and look_at [m]")
+    walk: WalkOut | None = Field(default=None, description="the Walk tab's live walk")
 
 
 class SceneOut(BaseModel):
@@ -99,6 +117,7 @@ def _tab_out(t: TabSnapshot) -> TabOut:
         design_message=t.design_message,
         error=None,
         camera=None if t.camera is None else {"position": list(t.camera[0]), "look_at": list(t.camera[1])},
+        walk=None if t.walk is None else WalkOut(**jsonable(t.walk)),
     )
 
 

@@ -1,4 +1,4 @@
-"""The GUI of one tab: a tab group with the Pose, Rods, Teach, Design, FAST, Export and Study panels.
+"""The GUI of one tab: a tab group with the Pose, Rods, Teach, Design, FAST, Export, Study and Walk panels.
 
 :func:`build_panels` is the only place that knows every panel; the panels know only
 their session (and talk through its events).
@@ -18,6 +18,7 @@ from .rods_overlay import RodsOverlay
 from .session import Session
 from .study_panel import StudyPanel
 from .teach import TeachPanel
+from .walk import WalkPanel
 
 INTRO = (
     "**DecARt leg explorer.** Drag the gizmo on the foot or move the sliders: the closed-form IK "
@@ -39,6 +40,7 @@ class Panels:
     export: ExportPanel
     study: StudyPanel
     named_poses: NamedPosesBox  #: the named poses on the Pose tab (the Rods tab has its own)
+    walk: WalkPanel | None = None  #: the Walk tab
 
 
 def build_panels(s: Session) -> Panels:
@@ -62,6 +64,8 @@ def build_panels(s: Session) -> Panels:
         export = ExportPanel(s)
     with tabs.add_tab("Study"):
         study = StudyPanel(s)
+    with tabs.add_tab("Walk"):
+        walk = WalkPanel(s)
     s.start()
     return Panels(pose=pose, rods=rods, teach=teach, design=design, fast=fast, compare=compare, export=export,
-                  study=study, named_poses=named)
+                  study=study, named_poses=named, walk=walk)

@@ -11,6 +11,7 @@ import io
 import logging
 import threading
 from dataclasses import dataclass
+from typing import Any
 
 import viser
 
@@ -55,6 +56,7 @@ class TabSnapshot:
         error: why this tab could not be read (its other fields are then empty); None when it could.
         lesson_step: the lesson step shown (0: none); labels: the texts of the 3D labels shown.
         camera: (position, look_at) [m] of the browser's camera as it last reported it (None: not known).
+        walk: the Walk tab's live walk (``WalkPanel.snapshot()``; None: no Walk tab).
     """
 
     client_id: int
@@ -75,6 +77,7 @@ class TabSnapshot:
     lesson_step: int = 0
     labels: tuple[str, ...] = ()
     camera: tuple[tuple[float, ...], tuple[float, ...]] | None = None
+    walk: dict[str, Any] | None = None
 
 
 def _client_camera(target: object) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
@@ -204,6 +207,7 @@ class ExplorerScene:
                 lesson_step=p.teach.lesson.step,
                 labels=p.teach.scene.visible_labels(),
                 camera=_client_camera(s.target),
+                walk=None if p.walk is None else p.walk.snapshot(),
             )
 
     def stop(self) -> None:
