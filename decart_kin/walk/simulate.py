@@ -39,8 +39,10 @@ from .alip import AlipModel, GaitParams, Side, plan_footstep, ramp_speed, swing_
 from .config import STEADY_FRACTION, WalkConfig, WalkResult
 from .wbc import SIDES, WbcParams, WbcReference, WholeBodyQP
 
-#: Controller rate [Hz] (one QP per period; the plant steps at its own timestep in between).
-CONTROL_HZ: Final = 1000.0
+#: Controller rate [Hz] (one QP per period; the plant steps at its own timestep in between). 500 Hz, not
+#: 1 kHz: at 1 kHz the controller's ~0.8-1.2 ms of CPU per step would hold the real-time factor below 1 on
+#: this 2-core machine (bench/walk_bench.py); the gait is the same at either rate.
+CONTROL_HZ: Final = 500.0
 #: Standing time before the first step [s].
 SETTLE_S: Final = 0.5
 #: Double support at the end of each step [s] (the leaving foot's normal force ramps to zero).
@@ -295,7 +297,8 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
         progress: called with the fraction done (0..1) about every 1 % of the run.
         cancel: polled about every 50 ms of simulated time; True raises :class:`~decart_kin.errors.Cancelled`.
         on_frame: called at ~30 Hz of simulated time with the state for drawing.
-        record: keep the trajectory in ``result.extra["record"]`` (numpy arrays at ~30 Hz).
+        record: keep the trajectory in ``result.extra["record"]`` (numpy arrays at ~30 Hz; ``ctrl``, the
+            plant's control vector, at every control step, so the run can be replayed open-loop).
         gait: planner timing and limits (default :class:`GaitParams`).
         params: whole-body QP gains and weights (default :class:`WbcParams`).
     """
@@ -329,7 +332,9 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
     ctrl = np.zeros(model.nu)
     t = 0.0
     k = 0
+    ctrl_log: list[np.ndarray] = []
     wall0 = time.perf_counter()
+    cpu0 = time.process_time()
     for k in range(n_ctrl):
         t = k * control_dt
         if cancel is not None and k % cancel_every == 0 and cancel():
@@ -349,6 +354,8 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
         # motor map the QP was bounded with at this very state, computed once per control step
         ctrl[ix.actuators] = ctl.motor_map @ tau
         data.ctrl[:] = ctrl
+        if record:
+            ctrl_log.append(ctrl.copy())
         np.maximum(peak_cmd, np.abs(data.ctrl[ix.actuators]) / effort, out=peak_cmd)
         data.xfrc_applied[torso, :3] = 0.0
         for p in config.pushes:
@@ -380,6 +387,7 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
             limited_by = "fell: " + fall
             break
     wall = time.perf_counter() - wall0
+    cpu = time.process_time() - cpu0
     n_done = k + 1
     t_end = n_done * control_dt
     xs = xs[: n_done + 1]
@@ -414,6 +422,8 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
         steady_speed_mps=steady,
     )
     result.extra["qp_failures"] = ctl.qp_failures
+    result.extra["cpu_real_time_factor"] = t_end / cpu if cpu > 0 else math.inf
+    result.extra["wall_s"] = wall
     result.extra["qp_unpolished"] = ctl.wbc.unpolished
     result.extra["peak_command_ratio"] = {n: float(r) for n, r in zip(names, peak_cmd, strict=True)}
     result.extra["simulated_s"] = t_end
@@ -422,6 +432,7 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
         arrays = {k: np.asarray(v, dtype=float) for k, v in rec.items()}
         arrays["footsteps"] = np.asarray(ctl.state.footsteps, dtype=float).reshape(-1, 3)
         arrays["touchdowns"] = np.asarray(ctl.state.touchdowns, dtype=float).reshape(-1, 8)
+        arrays["ctrl"] = np.asarray(ctrl_log, dtype=float).reshape(-1, model.nu)  # every control step
         result.extra["record"] = arrays
     return result
 
