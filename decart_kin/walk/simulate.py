@@ -50,7 +50,7 @@ DOUBLE_SUPPORT_S: Final = 0.04
 #: Swing phase after which the foot target is no longer replanned.
 FREEZE_PHASE: Final = 0.8
 #: Swing phase after which a ground contact of the swing foot ends the step.
-EARLY_CONTACT_PHASE: Final = 0.6
+EARLY_CONTACT_PHASE: Final = 0.85
 #: Swing apex height [m].
 SWING_APEX_M: Final = 0.07
 #: The swing foot aims this far below the ground at touch-down [m] (it lands with a small downward speed).
@@ -425,6 +425,7 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
     result.extra["cpu_real_time_factor"] = t_end / cpu if cpu > 0 else math.inf
     result.extra["wall_s"] = wall
     result.extra["qp_unpolished"] = ctl.wbc.unpolished
+    result.extra["qp_relaxed"] = ctl.wbc.relaxed_steps
     result.extra["peak_command_ratio"] = {n: float(r) for n, r in zip(names, peak_cmd, strict=True)}
     result.extra["simulated_s"] = t_end
     result.extra["footsteps"] = [list(map(float, p)) for p in ctl.state.footsteps]

@@ -53,6 +53,7 @@ class WbcParams:
         force_weight: regularisation of the contact forces [1/N²] (relative).
         accel_weight: regularisation of the accelerations.
         contact_kd: damping of the stance foot's residual velocity [1/s].
+        contact_weight: weight of the stance feet's rows when the rigid-contact QP is infeasible (``relax``).
         torque_margin: the motors' limits are used times this factor.
         eps_abs: proxsuite's absolute tolerance (its active set is then solved exactly, see ``_polish``).
     """
@@ -75,6 +76,7 @@ class WbcParams:
     force_weight: float = 1e-6
     accel_weight: float = 1e-6
     contact_kd: float = 20.0
+    contact_weight: float = 1e4
     torque_margin: float = 0.98
     eps_abs: float = 1e-6
 
@@ -117,6 +119,7 @@ class WbcProblem:
         motor_map (n_motors, n_joints): motor torques = motor_map @ joint torques.
         tau_max (n_motors,) [N·m]: the motor limits the QP used (margin applied).
         stance: (left, right); nv, nf: sizes.
+        relaxed: the stance feet's acceleration rows are weighted costs, not equalities (:meth:`WholeBodyQP.relax`).
         com, vcom (3,): CoM position and velocity; hg_ang (3,): centroidal angular momentum [kg·m²/s].
         feet: per side (position (3,), rotation (3, 3)) of the sole frame.
     """
@@ -140,6 +143,7 @@ class WbcProblem:
     vcom: np.ndarray
     hg_ang: np.ndarray
     feet: dict[str, tuple[np.ndarray, np.ndarray]]
+    relaxed: bool = False
 
 
 @dataclass
@@ -200,10 +204,12 @@ class WholeBodyQP:
         self.torso_joint = torso_joint
         self.mass = float(sum(i.mass for i in model.inertias))
         self.zero_v = np.zeros(self.nv)
-        self._qps: dict[tuple[bool, bool], Any] = {}
+        self._qps: dict[Any, Any] = {}
         self._templates: dict[Any, dict[str, np.ndarray]] = {}
         #: solved steps whose KKT polish did not verify (proxsuite's own solution was used)
         self.unpolished = 0
+        #: steps solved with the stance feet's rows as costs (the rigid-contact QP was infeasible)
+        self.relaxed_steps = 0
         #: steps solved by the active-set refinement alone (no proxsuite call)
         self.active_set_steps = 0
         self._guess: dict[tuple[bool, bool], tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
@@ -392,7 +398,7 @@ class WholeBodyQP:
         return tpl
 
     def _qp(self, pb: WbcProblem):
-        key = pb.stance
+        key = (pb.stance, pb.relaxed)
         qp = self._qps.get(key)
         if qp is None:
             proxqp = self.proxqp
@@ -507,6 +513,20 @@ class WholeBodyQP:
         lam_z = sol[n + ne + act.size + 2: n + m: 3] if zc.size else np.zeros(0)
         return sol[:n], lam, act, lam_z
 
+    def relax(self, pb: WbcProblem) -> WbcProblem:
+        """``pb`` with the stance feet's acceleration rows moved into the cost (weight ``contact_weight``).
+
+        When the motors cannot hold a stance foot still (the foot would tip or slide), the rigid-contact QP
+        is infeasible; this one lets the foot accelerate a little instead, and the plant decides.
+        """
+        from dataclasses import replace
+
+        w = self.params.contact_weight
+        Jc, bc = pb.A[6:], pb.b[6:]
+        H = pb.H + w * (Jc.T @ Jc)
+        g = pb.g - w * (Jc.T @ bc)
+        return replace(pb, H=H, g=g, A=pb.A[:6].copy(), b=pb.b[:6].copy(), relaxed=True)
+
     def solve(self, pb: WbcProblem) -> WbcSolution:
         """Solve ``pb``; the joint and motor torques come from the actuated rows of the dynamics.
 
@@ -516,7 +536,7 @@ class WholeBodyQP:
         """
         nv = pb.nv
         guess = self._guess.get(pb.stance)
-        if guess is not None and guess[0].shape[0] == pb.C.shape[0]:
+        if guess is not None and guess[0].shape[0] == pb.C.shape[0] and not pb.relaxed:
             x = self._refine(pb, *guess, max_iter=4)
             if x is not None:
                 self.active_set_steps += 1
@@ -554,6 +574,9 @@ class WholeBodyQP:
                 x = polished
             else:
                 self.unpolished += 1
+        if not ok and not pb.relaxed:
+            self.relaxed_steps += 1
+            return self.solve(self.relax(pb))
         a, f = x[:nv], x[nv:]
         tau = pb.M[6:] @ a + pb.h[6:] - pb.Jc[:, 6:].T @ f
         return WbcSolution(a, f, tau, pb.motor_map @ tau, ok, iterations)
