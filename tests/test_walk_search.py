@@ -180,3 +180,15 @@ def test_the_search_runs_on_the_study_process_pool() -> None:
     assert res.found == inline.found == pytest.approx(1.2)
     assert res.backend == "pool" and res.workers == 2
     assert sorted(t["value"] for t in res.trials) == sorted(t["value"] for t in inline.trials)
+
+
+def test_the_search_runs_on_dask() -> None:
+    """The same search on an embedded Dask LocalCluster (the study's DaskBackend) finds the same value."""
+    from decart_kin.study.execute import DaskBackend
+
+    backend = DaskBackend(workers=1)
+    try:
+        res = find(RobotRef(), SearchSpec(), backend=backend, trial=fake_trial_up_to_1_23)
+    finally:
+        backend.close()
+    assert res.found == pytest.approx(1.2) and res.backend == "local_cluster"
