@@ -15,6 +15,9 @@ Re-running with ``--robots``/``--searches`` replaces only those rows' searches i
 
 Usage: python bench/walk_table.py [--robots decart,decart_s,g1] [--searches flat,rough,sagittal,lateral]
                                   [--workers 2] [--seed 0] [--out docs] [--readme README.md] [--trial-s S]
+                                  [--merge OTHER/walk_table.json ...]
+
+``--searches ''`` runs nothing (the tables are written from the JSON, with any ``--merge`` files).
 """
 
 from __future__ import annotations
@@ -176,6 +179,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=str(REPO / "docs"))
     ap.add_argument("--readme", default=str(REPO / "README.md"))
+    ap.add_argument("--merge", metavar="JSON", action="append", default=[],
+                    help="merge the searches of another run's walk_table.json (e.g. one run per column on the same "
+                         "code) into this one's before writing the tables")
     ap.add_argument("--trial-s", type=float, default=None,
                     help="every trial's length [s] (smoke runs; the table's figures use the searches' defaults)")
     args = ap.parse_args(argv)
@@ -202,16 +208,22 @@ def main(argv: list[str] | None = None) -> int:
                      f"{push_spec.defaults.resolution:g} N (push at {push_spec.push_at_s:g} s for "
                      f"{push_spec.push_s * 1000:g} ms, walking at {push_spec.speed_mps:g} m/s)",
         "criterion": speed_spec.criterion()}
-    data["code"] = code_state()
-    print(f"code: {json.dumps(data['code'])}")
-    t0 = time.perf_counter()
-    data["l_over_fast"] = l_over_fast()
-    print(f"L/FAST: {json.dumps(data['l_over_fast'])} ({time.perf_counter() - t0:.1f} s)")
+    if searches:
+        code = code_state()
+        if data.get("code") not in (None, code):
+            print(f"{json_path}: its searches ran on other code ({data['code']}); starting afresh")
+            data = {"robots": {}, "seed": args.seed, "spec": data["spec"]}
+        data["code"] = code
+        print(f"code: {json.dumps(code)}")
+    if searches or "l_over_fast" not in data:
+        t0 = time.perf_counter()
+        data["l_over_fast"] = l_over_fast()
+        print(f"L/FAST: {json.dumps(data['l_over_fast'])} ({time.perf_counter() - t0:.1f} s)")
 
     from decart_kin.study.execute import LocalPool
 
     timings: list[tuple[str, str, float, int, float]] = []
-    backend = LocalPool(args.workers)
+    backend = LocalPool(args.workers) if searches else None
     try:
         for key in searches:  # one search for every robot before the next search: the table fills by columns
             for name in robots:
@@ -230,7 +242,16 @@ def main(argv: list[str] | None = None) -> int:
                 out.mkdir(parents=True, exist_ok=True)
                 json_path.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
     finally:
-        backend.close()
+        if backend is not None:
+            backend.close()
+    for other_path in args.merge:
+        other = json.loads(Path(other_path).read_text())
+        if other.get("code") != data.get("code") or other.get("seed") != data.get("seed"):
+            raise SystemExit(f"--merge {other_path}: another code state or seed ({other.get('code')}, "
+                             f"seed {other.get('seed')}); the table compares one controller")
+        for name, row in other.get("robots", {}).items():
+            data["robots"].setdefault(name, {"searches": {}})["searches"].update(row["searches"])
+        json_path.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
     block = table_markdown(data)
     for p in (out / "walk.md", Path(args.readme)):
         print(f"{p}: {'table written' if splice(p, block) else 'no walk-table markers, left alone'}")
