@@ -42,7 +42,8 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict]:
                 if proc.poll() is not None or time.time() > deadline:
                     raise RuntimeError(f"decart serve did not start:\n{log_path.read_text()}") from None
                 time.sleep(0.2)
-        yield {"base": base, "explorer": base + "/viser/", "viser_port": health["viser_port"], "log": log_path}
+        yield {"base": base, "explorer": base + "/viser/", "viser_port": health["viser_port"], "log": log_path,
+               "pid": proc.pid}
     finally:
         proc.terminate()
         try:

@@ -74,7 +74,7 @@ class Runner:
     record: dict[str, Any] | None = None
     error: str = ""
     xs: deque[tuple[float, float]] = field(default_factory=lambda: deque(maxlen=30))
-    walls: deque[tuple[float, float]] = field(default_factory=lambda: deque(maxlen=400))
+    walls: deque[tuple[float, float]] = field(default_factory=lambda: deque(maxlen=400))  #: (worker wall, sim) [s]
     drawn: deque[float] = field(default_factory=lambda: deque(maxlen=400))
 
     @property
@@ -327,7 +327,7 @@ class WalkPanel:
         elif kind == "frame":
             frame = msg[1]
             r.frames += 1
-            r.walls.append((time.monotonic(), float(frame["t"])))
+            r.walls.append((float(frame.get("wall_s", time.monotonic())), float(frame["t"])))
             self._remember(r, frame, i == 0)
             r.frame = frame
             newest[i] = frame
@@ -511,12 +511,16 @@ class WalkPanel:
     # ------------------------------------------------------------- read-outs
     @staticmethod
     def rtf(r: Runner) -> float | None:
-        """Simulated seconds per wall second over the last :data:`RTF_WINDOW_S` of frames (None: too few)."""
+        """Simulated seconds per wall second over the last :data:`RTF_WINDOW_S` of frames (None: under 1 s seen).
+
+        Both clocks are the worker's (each frame carries the worker's wall time), so frames that reach
+        the tab in a burst do not inflate it.
+        """
         if len(r.walls) < 2:
             return None
         w1, t1 = r.walls[-1]
         w0, t0 = next(((w, t) for w, t in r.walls if w1 - w <= RTF_WINDOW_S), r.walls[0])
-        return (t1 - t0) / (w1 - w0) if w1 > w0 and t1 > t0 else None
+        return (t1 - t0) / (w1 - w0) if w1 - w0 >= 1.0 and t1 > t0 else None
 
     @staticmethod
     def draw_rate(r: Runner) -> float | None:

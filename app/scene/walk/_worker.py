@@ -18,6 +18,7 @@ process is gone (a watchdog thread compares ``os.getppid()``); its run is bounde
 from __future__ import annotations
 
 import inspect
+import math
 import multiprocessing
 import os
 import queue
@@ -39,6 +40,8 @@ MAX_WALL_S: Final = 600.0
 MEMORY_LIMIT_BYTES: Final = 3 * 1024**3
 #: A worker asked to stop is killed if it has not ended after this long [s].
 STOP_GRACE_S: Final = 2.0
+#: The worker sends at most one frame per this much wall time [s] (30 frames/s to the browser).
+SEND_PERIOD_S: Final = 1.0 / 30.0
 #: Frames the queue holds before the worker drops new ones (about a second of walking).
 QUEUE_FRAMES: Final = 32
 
@@ -85,8 +88,10 @@ def refusal_message(wanted: int) -> str | None:
     """Why ``wanted`` more walking processes cannot start now (None: they can)."""
     with _slots_lock:
         busy = len(_running)
-    if busy + wanted <= MAX_WALK_PROCESSES:
-        return None
+    return None if busy + wanted <= MAX_WALK_PROCESSES else _refusal(busy, wanted)
+
+
+def _refusal(busy: int, wanted: int) -> str:
     return (f"{busy} live walk process(es) are running in this server's tabs and this needs {wanted} more; "
             f"the limit is {MAX_WALK_PROCESSES} on this 2-core machine. Stop a walk (here or in another tab) "
             "and try again.")
@@ -108,7 +113,7 @@ class WalkProcess:
         self.request = request
         with _slots_lock:
             if len(_running) >= MAX_WALK_PROCESSES:
-                raise WalkRefused(refusal_message(1) or "busy")
+                raise WalkRefused(_refusal(len(_running), 1))
             _running.add(id(self))
         self.queue: Any = CONTEXT.Queue(maxsize=QUEUE_FRAMES)
         self._conn, child = CONTEXT.Pipe(duplex=False)  # (receive end, send end): the child reads commands
@@ -284,6 +289,7 @@ def _walk(request: WalkRequest, out: Any, conn: Any) -> None:
     out.put(("model", path, list(robot.motor_names), [float(e) for e in robot.motor_effort]))
     live = _live_input(cmds)
     wall0 = [0.0]
+    sent = [-math.inf]
 
     def on_frame(frame: dict[str, Any]) -> None:
         t = float(frame["t"])
@@ -293,7 +299,11 @@ def _walk(request: WalkRequest, out: Any, conn: Any) -> None:
             ahead = t - (time.perf_counter() - wall0[0])
             if ahead > 0:
                 time.sleep(ahead)
-        frame["wall_s"] = time.perf_counter() - wall0[0]
+        now = time.perf_counter()
+        if now - sent[0] < SEND_PERIOD_S and not frame.get("fell"):
+            return  # more frames than the browser can use: keep the wall rate at most 1 / SEND_PERIOD_S
+        sent[0] = now
+        frame["wall_s"] = now - wall0[0]
         try:
             out.put_nowait(("frame", frame))
         except queue.Full:  # the tab is behind: drop this frame, never block the simulation
