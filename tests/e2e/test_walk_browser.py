@@ -12,7 +12,6 @@ import time
 import pytest
 
 from .conftest import open_explorer
-
 from .helpers import MARKS, SHOTS, close_notices, number_box, session_of, type_into, visible_text, wait, wait_session
 
 pytestmark = [*MARKS, pytest.mark.slow]
