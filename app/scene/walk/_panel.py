@@ -44,6 +44,8 @@ FORCE_SCALE_M_PER_N: Final = 0.001  #: contact force arrows: 1 mm per N
 PUSH_SCALE_M_PER_N: Final = 0.004  #: push arrow: 4 mm per N
 CHART_EVERY_S: Final = 0.25  #: charts are redrawn at most this often [s of wall time]
 RTF_WINDOW_S: Final = 3.0  #: the real-time factor is measured over this much wall time [s]
+REPLAY_SPEEDS: Final = {"0.25x": 0.25, "0.5x": 0.5, "1x": 1.0, "2x": 2.0}
+REPLAY_FPS: Final = 30.0  #: replay frames per wall second
 CAMERA_OFFSET: Final = (0.6, -2.4, 0.55)  #: follow camera, from the torso [m]
 
 
@@ -103,6 +105,10 @@ class WalkPanel:
         self._gen = 0
         self._last_chart = 0.0
         self._nodes: list[Any] = []
+        self.replay_playing = False
+        self.replay_index: int | None = None  #: the recorded frame drawn by the replay (None: not replaying)
+        self._replay_gen = 0
+        self._scrub_echo = False
         g.add_markdown(
             "**Walk**: the tab's design as a 35 kg biped in MuJoCo (every closed chain), driven by the ALIP "
             "footstep planner and the whole-body QP, simulated in a worker process and drawn here live.")
@@ -126,6 +132,13 @@ class WalkPanel:
             self.b_push = g.add_button("Push")
             self.push_text = g.add_markdown("A push needs a running walk.")
         self.alip_text = g.add_markdown("")
+        with g.add_folder("Replay the last walk"):
+            self.replay_time = g.add_slider("Replay time [s]", min=0.0, max=1.0, step=1.0 / 30.0, initial_value=0.0,
+                                            hint="scrub: the pose and every overlay of the recorded frame at once")
+            self.replay_speed = g.add_dropdown("Replay speed", tuple(REPLAY_SPEEDS), initial_value="1x",
+                                               hint="1x is real time")
+            self.b_play = g.add_button("Play / pause replay")
+            self.replay_text = g.add_markdown("A walk that has ended can be replayed here.")
         with g.add_folder("Charts"):
             self.charts = WalkCharts(g, MOTOR_NAMES)
         self.b_start.on_click(lambda _: None if self.start() else None)
@@ -134,6 +147,8 @@ class WalkPanel:
         self.b_push.on_click(lambda _: None if self.push_now(str(self.push_dir.value), float(self.push_force.value))
                              else None)
         self.speed.on_update(lambda _: self._on_speed())
+        self.replay_time.on_update(lambda _: self._on_scrub())
+        self.b_play.on_click(lambda _: self.toggle_replay())
         s.events.subscribe(DesignChanged, self._on_design)
         s.events.subscribe(SessionClosed, lambda _e: self.close())
         self.root = s.scene.add_frame("/walk", show_axes=False, position=WALK_ORIGIN)
@@ -171,6 +186,8 @@ class WalkPanel:
             self.history.clear()
             self.push = PushState()
             self._gen += 1
+            self.replay_playing, self.replay_index = False, None
+            self._replay_gen += 1
             toml = dumps(self.s.design)
             try:
                 for i, name in enumerate(names):
@@ -208,6 +225,8 @@ class WalkPanel:
             self.history.clear()
             self.push = PushState()
             self.state = "idle"
+            self.replay_playing, self.replay_index = False, None
+            self._replay_gen += 1
             with self.s.target.atomic():
                 for node in (self.steps, self.com, self.com_line, self.forces, self.push_arrow, self.label):
                     node.visible = False
@@ -485,6 +504,15 @@ class WalkPanel:
 
     def _finish(self, runners: list[Runner]) -> None:
         r = runners[0]
+        if r.record is not None and len(r.record.get("t", ())):
+            t_end = float(r.record["t"][-1])
+            self.replay_time.max = max(t_end, 0.1)
+            self._scrub_echo = True
+            try:
+                self.replay_time.value = self.replay_time.max  # type: ignore[misc]  # viser's setter
+            finally:
+                self._scrub_echo = False
+            self.replay_text.content = f"Recorded {len(r.record['t'])} frames ({t_end:.2f} s): scrub or play."
         if r.error:
             self.state = "failed"
             self._say(f"The walk failed: {r.error}")
@@ -507,6 +535,95 @@ class WalkPanel:
             s_res = runners[1].result
             self.status.content += (f"  \nDecARt-S: {'walked' if s_res.get('walked') else 'fell'}, "
                                     f"{float(s_res.get('distance_m', 0.0)):.2f} m.")
+
+    # ------------------------------------------------------------- replay
+    def _replayable(self) -> tuple[Runner, dict[str, Any]] | None:
+        r = self.runners[0] if self.runners else None
+        if r is None or r.record is None or r.view is None or not len(r.record.get("t", ())):
+            return None
+        return r, r.record
+
+    def _record_frame(self, rec: dict[str, Any], i: int) -> dict[str, Any]:
+        alip = np.asarray(rec["alip"][i], float) if "alip" in rec and len(rec["alip"]) > i else None
+        steps = np.asarray(rec.get("footsteps", np.zeros((0, 3))), float).reshape(-1, 3)
+        torso = np.asarray(rec["torso_pos"][i], float)
+        return {"t": float(rec["t"][i]), "qpos": rec["qpos"][i], "torso_pos": torso, "com": rec["com"][i],
+                "footsteps": steps[steps[:, 0] <= torso[0] + 0.3].tolist(),
+                "speed_cmd": float(rec["speed_cmd"][i]) if "speed_cmd" in rec else 0.0,
+                "alip": None if alip is None else {"c": alip[:2].tolist(), "l": alip[2:4].tolist()}}
+
+    def show_replay(self, t_s: float) -> int | None:
+        """Draw the recorded frame at ``t_s`` [s] (the newest at or before it) in one batch; returns its index."""
+        with self.s.lock:
+            got = self._replayable()
+            if got is None or any(not r.done for r in self.runners):
+                self.replay_text.content = "Nothing to replay: a walk must have ended (Stop, or its end)."
+                return None
+            r, rec = got
+            t = np.asarray(rec["t"], float)
+            i = int(np.clip(np.searchsorted(t, t_s, side="right") - 1, 0, len(t) - 1))
+            f = self._record_frame(rec, i)
+            with self.s.target.atomic():
+                assert r.view is not None
+                r.view.pose(f["qpos"])
+                self.push_arrow.visible = False
+                self._overlay(f)
+                self.charts.update(self.history, f["t"])
+                self.replay_index = i
+                self.replay_text.content = (f"Replay: t = {f['t']:.2f} s of {t[-1]:.2f} s, torso x = "
+                                            f"{f['torso_pos'][0]:.2f} m {'(playing)' if self.replay_playing else ''}")
+            return i
+
+    def _on_scrub(self) -> None:
+        if self._scrub_echo:
+            return
+        with self.s.lock:
+            self.replay_playing = False
+            self._replay_gen += 1
+        self.show_replay(float(self.replay_time.value))
+
+    def toggle_replay(self) -> None:
+        """Play the recorded walk from the slider's time at the chosen speed, or pause it."""
+        with self.s.lock:
+            if self.replay_playing:
+                self.replay_playing = False
+                self._replay_gen += 1
+                return
+            got = self._replayable()
+            if got is None or any(not r.done for r in self.runners):
+                self.replay_text.content = "Nothing to replay: a walk must have ended (Stop, or its end)."
+                return
+            t_end = float(got[1]["t"][-1])
+            self.replay_time.max = max(t_end, 0.1)
+            self.replay_playing = True
+            self._replay_gen += 1
+            gen = self._replay_gen
+        threading.Thread(target=self._play, args=(gen, t_end), daemon=True, name="decart-walk-replay").start()
+
+    def _play(self, gen: int, t_end: float) -> None:
+        t = float(self.replay_time.value)
+        if t >= t_end:
+            t = 0.0
+        last = time.monotonic()
+        while True:
+            with self.s.lock:
+                if gen != self._replay_gen or self.s.closed or not self.replay_playing:
+                    return
+                self._scrub_echo = True
+                try:
+                    self.replay_time.value = min(t, t_end)  # type: ignore[misc]  # viser's setter
+                finally:
+                    self._scrub_echo = False
+            self.show_replay(t)
+            if t >= t_end:
+                with self.s.lock:
+                    if gen == self._replay_gen:
+                        self.replay_playing = False
+                return
+            time.sleep(max(0.0, 1.0 / REPLAY_FPS - (time.monotonic() - last)))
+            now = time.monotonic()
+            t += (now - last) * REPLAY_SPEEDS.get(str(self.replay_speed.value), 1.0)
+            last = now
 
     # ------------------------------------------------------------- read-outs
     @staticmethod
@@ -549,6 +666,12 @@ class WalkPanel:
                          "applied_s": p.applied_s, "outcome": p.outcome, "arrow_shown": bool(self.push_arrow.visible),
                          "text": str(self.push_text.content)} if p.click_sim_s is not None else None,
                 "result": r.result if r else None,
+                "replay": {"playing": self.replay_playing, "index": self.replay_index,
+                           "frames": len(r.record["t"]) if r and r.record is not None else 0,
+                           "t_s": float(r.record["t"][self.replay_index])
+                           if r and r.record is not None and self.replay_index is not None else None,
+                           "torso_pos": [float(c) for c in r.record["torso_pos"][self.replay_index]]
+                           if r and r.record is not None and self.replay_index is not None else None},
                 "status": str(self.status.content),
             }
 
