@@ -11,7 +11,9 @@ Writes ``docs/walk_table.json`` (every search with its bracket and trials; no wa
 file regenerates byte-identically where the simulation does), the table between the ``walk-table``
 markers of ``docs/walk.md`` and of ``README.md``, and prints each search's wall time (the issue asks
 for a max-speed search in <= 5 min on 2 workers) against the baseline of one trial's wall time.
-Re-running with ``--robots``/``--searches`` replaces only those rows' searches in the JSON.
+Re-running with ``--robots``/``--searches`` replaces only those rows' searches in the JSON. To run on a
+committed state while others edit the tree: ``git archive HEAD | tar -x -C SNAP`` and run SNAP's copy with
+``PYTHONPATH=SNAP WALK_TABLE_COMMIT=$(git rev-parse --short HEAD)``.
 
 Usage: python bench/walk_table.py [--robots decart,decart_s,g1] [--searches flat,rough,sagittal,lateral]
                                   [--workers 2] [--seed 0] [--out docs] [--readme README.md] [--trial-s S]
@@ -25,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import time
 from pathlib import Path
 from typing import Any
@@ -84,8 +87,8 @@ def code_state() -> dict[str, Any]:
                               check=True).stdout.strip()
         dirty = subprocess.run(["git", "status", "--porcelain", "--", "decart_kin/walk", "decart_kin/biped"], cwd=REPO,
                                capture_output=True, text=True, check=True).stdout.split("\n")
-    except (OSError, subprocess.CalledProcessError):
-        head, dirty = "", []
+    except (OSError, subprocess.CalledProcessError):  # an exported tree (git archive): its commit from the environment
+        head, dirty = os.environ.get("WALK_TABLE_COMMIT", ""), []
     return {"sources_sha256": h.hexdigest()[:16], "git_head": head,
             "uncommitted": sorted(line[3:] for line in dirty if line.strip())}
 
