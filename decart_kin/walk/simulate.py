@@ -46,20 +46,24 @@ CONTROL_HZ: Final = 500.0
 #: Standing time before the first step [s].
 SETTLE_S: Final = 0.5
 #: Double support at the end of each step [s] (the leaving foot's normal force ramps to zero).
-DOUBLE_SUPPORT_S: Final = 0.04
+DOUBLE_SUPPORT_S: Final = 0.01
 #: Swing phase after which the foot target is no longer replanned.
 FREEZE_PHASE: Final = 0.8
 #: Swing phase after which a ground contact of the swing foot ends the step.
-EARLY_CONTACT_PHASE: Final = 0.85
+EARLY_CONTACT_PHASE: Final = 0.95
 #: Swing apex height [m].
 SWING_APEX_M: Final = 0.07
 #: The swing foot aims this far below the ground at touch-down [m] (it lands with a small downward speed).
-TOUCHDOWN_DEPTH_M: Final = 0.005
+TOUCHDOWN_DEPTH_M: Final = 0.0
 #: Fall: torso height below this fraction of its standing height, or a tilt above FALL_TILT_RAD.
 FALL_HEIGHT_FRACTION: Final = 0.6
 FALL_TILT_RAD: Final = 0.8
 #: Sagittal speed gain of the horizontal CoM task [1/s] (ankle strategy).
 SPEED_GAIN: Final = 1.0
+#: Weight of the centre-of-pressure task in single support [1/(N·m)²] (0: off; see WalkController._com_task).
+COP_WEIGHT: Final = 1e-1
+#: Weight of the horizontal CoM task in single support while the CoP task is on (the z weight stays 1).
+COM_XY_WEIGHT: Final = 0.1
 #: Frames for on_frame / record: one every this many seconds of simulated time.
 FRAME_PERIOD_S: Final = 1.0 / 30.0
 #: Normal force on a swing foot that counts as a touch-down [N].
@@ -226,7 +230,11 @@ class WalkController:
         self._start_step(swing, 0.0)
 
     def _com_task(self, ref: WbcReference, stance: Side, speed: float) -> None:
-        """CoM reference: constant height; horizontally the ALIP's own acceleration plus a sagittal speed term."""
+        """CoM reference: constant height; horizontally the ALIP's own acceleration plus a sagittal speed term.
+
+        In single support the centre of pressure is also asked to stay at the contact point (``COP_WEIGHT``),
+        which is what the ALIP's L̇ = m g c assumes; the horizontal CoM task is then weak (``COM_XY_WEIGHT``).
+        """
         w = self.wbc
         st = self.state
         c = w.com[:2] - st.contact_xy
@@ -235,6 +243,11 @@ class WalkController:
         ref.com_pos = np.array([w.com[0], w.com[1], self.home[2] if self.home is not None else w.com[2]])
         ref.com_vel = np.array([w.vcom[0], w.vcom[1], 0.0])
         ref.com_acc = np.array([acc[0], acc[1], 0.0])
+        if COP_WEIGHT > 0 and ref.stance != (True, True):
+            p, R = w.feet[stance]
+            ref.cop_weight = COP_WEIGHT
+            ref.cop_point = {stance: p + R @ self.corner_mid}
+            ref.com_weight = (COM_XY_WEIGHT, COM_XY_WEIGHT, 1.0)
 
 
 def _ground_lift(model: Any, data: Any, skip_geom: int) -> float:

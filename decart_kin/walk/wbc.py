@@ -93,6 +93,9 @@ class WbcReference:
         swing_R: per side sole orientation reference (3, 3).
         q_joints: posture reference of the joints (n,).
         fz_max: per side, the largest total normal force the foot may take [N].
+        cop_weight: weight [1/(N·m)²] of the horizontal moment of a stance foot's corner forces about
+            ``cop_point[side]`` (3,) (0: no such task): keeps the centre of pressure there, as the ALIP assumes.
+        com_weight: this step's per-axis CoM weights (None: ``WbcParams.com_weight``).
     """
 
     stance: tuple[bool, bool]
@@ -106,6 +109,9 @@ class WbcReference:
     swing_acc: dict[str, np.ndarray] = field(default_factory=dict)
     swing_R: dict[str, np.ndarray] = field(default_factory=dict)
     fz_max: tuple[float, float] = (math.inf, math.inf)
+    cop_weight: float = 0.0
+    cop_point: dict[str, np.ndarray] = field(default_factory=dict)
+    com_weight: tuple[float, float, float] | None = None
 
 
 @dataclass
@@ -278,7 +284,7 @@ class WholeBodyQP:
         a_com = ref.com_acc + P.com_kp * (ref.com_pos - self.com) + P.com_kd * (ref.com_vel - self.vcom)
         rows.append(self.Jcom)
         tgts.append(a_com - self.acom0)
-        wts.append(np.asarray(P.com_weight, float))
+        wts.append(np.asarray(P.com_weight if ref.com_weight is None else ref.com_weight, float))
         # centroidal angular momentum damping
         if P.ang_mom_weight > 0:
             rows.append(self.Ag_ang)
@@ -295,6 +301,7 @@ class WholeBodyQP:
         # feet
         feet: dict[str, tuple[np.ndarray, np.ndarray]] = {}
         Jc_blocks = []
+        cop_terms: list[tuple[int, np.ndarray]] = []
         A_contact = []
         b_contact = []
         for s in SIDES:
@@ -309,6 +316,12 @@ class WholeBodyQP:
                 S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -rc[:, 2], rc[:, 1], -rc[:, 0]
                 S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = rc[:, 2], -rc[:, 1], rc[:, 0]
                 Jc_blocks.append((J6[:3][None] - S @ J6[3:]).reshape(12, nv))
+                if ref.cop_weight > 0 and s in ref.cop_point:
+                    rk = (p + rc) - ref.cop_point[s]  # corners relative to the wanted CoP (4, 3)
+                    rows_f = np.zeros((2, 12))  # horizontal moment Σ r × f (x, y rows)
+                    rows_f[0, 1::3], rows_f[0, 2::3] = -rk[:, 2], rk[:, 1]
+                    rows_f[1, 0::3], rows_f[1, 2::3] = rk[:, 2], -rk[:, 0]
+                    cop_terms.append((len(Jc_blocks) - 1, rows_f))
             elif s in ref.swing_pos:
                 vf = J6 @ v
                 a_lin = (ref.swing_acc[s] + P.swing_kp * (ref.swing_pos[s] - p)
@@ -332,6 +345,9 @@ class WholeBodyQP:
         H[:nv, :nv] += T.T @ Tw
         g = np.zeros(n)
         g[:nv] = -(Tw.T @ tg)
+        for i, rows_f in cop_terms:
+            o = nv + 12 * i
+            H[o: o + 12, o: o + 12] += ref.cop_weight * (rows_f.T @ rows_f)
 
         Jc = np.vstack(Jc_blocks) if Jc_blocks else np.zeros((0, nv))
         # equalities: base dynamics and contact accelerations
