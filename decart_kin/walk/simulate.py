@@ -13,7 +13,8 @@ the planner's step time, each ending in a short double support (:data:`DOUBLE_SU
 the leaving foot is unloaded; the swing foot lands where the deadbeat ALIP law places it (replanned
 every control step until :data:`FREEZE_PHASE` of the swing); a foot that touches the ground after
 :data:`EARLY_CONTACT_PHASE` of its swing ends the step early. The commanded speed ramps up at the
-gait's ``accel_mps2``.
+gait's ``accel_mps2``; a step-to-step integrator on the mean speed of each step biases the speed the
+planner is given (the ALIP's small mismatch with the plant would otherwise leave the speed ~10 % low).
 
 Departures from the paper (the authors' controller is ALIP + TSID in PyBullet): no MPC (the
 deadbeat one-step law), fixed step time per speed, a horizontal CoM task that asks for the ALIP's
@@ -64,6 +65,10 @@ SPEED_GAIN: Final = 1.0
 COP_WEIGHT: Final = 1e-1
 #: Weight of the horizontal CoM task in single support while the CoP task is on (the z weight stays 1).
 COM_XY_WEIGHT: Final = 0.1
+#: Step-to-step speed integrator: bias += SPEED_INTEGRAL (command - the step's mean speed),
+#: |bias| <= SPEED_BIAS_MAX x command.
+SPEED_INTEGRAL: Final = 0.5
+SPEED_BIAS_MAX: Final = 0.5
 #: Frames for on_frame / record: one every this many seconds of simulated time.
 FRAME_PERIOD_S: Final = 1.0 / 30.0
 #: Normal force on a swing foot that counts as a touch-down [N].
@@ -127,6 +132,10 @@ class WalkController:
         self.qp_failures = 0
         self.last_tau = np.zeros(robot.nv - 6)
         self.motor_map = np.eye(len(robot.motor_names), robot.nv - 6)
+        self.t = 0.0
+        self.speed_cmd = 0.0
+        self.speed_bias = 0.0  # added to the planner's speed by the step-to-step speed integrator [m/s]
+        self.last_td: tuple[float, float] | None = None
 
     # -------------------------------------------------------------- helpers
     def _contact_point(self, side: str) -> np.ndarray:
@@ -157,6 +166,7 @@ class WalkController:
             self.home = w.com.copy()  # stand where the CoM starts (over the feet)
         walking = self.speed > 0 and t >= SETTLE_S
         speed = ramp_speed(t, self.speed, gait.accel_mps2, start_s=SETTLE_S) if walking else 0.0
+        self.t, self.speed_cmd = t, speed
         if walking and st.stance is None:
             self._start_step("left", t)
         ref = WbcReference(stance=(True, True), com_pos=self.home.copy(), com_vel=np.zeros(3),
@@ -206,7 +216,7 @@ class WalkController:
         if s < FREEZE_PHASE:
             fp = plan_footstep(self.model, gait, stance=stance, stance_xy=st.contact_xy, com_xy=w.com[:2],
                                L_contact=L, t_left_s=st.step_s - st.t_step, next_step_s=gait.step_time(speed),
-                               speed_mps=speed)
+                               speed_mps=max(0.0, speed + self.speed_bias))
             R = self._yaw_R()
             origin = self._sole_origin_for(np.array([*fp.foot_xy, 0.0]), R)
             st.target = np.array([origin[0], origin[1], -TOUCHDOWN_DEPTH_M])
@@ -223,6 +233,13 @@ class WalkController:
     def _touchdown(self, stance: Side, swing: Side) -> None:
         st = self.state
         self.steps += 1
+        # speed integrator: the step's mean CoM speed against the command biases the planner's speed
+        x, t = float(self.wbc.com[0]), self.t
+        if self.last_td is not None and t > self.last_td[1] and self.speed_cmd > 0:
+            v_step = (x - self.last_td[0]) / (t - self.last_td[1])
+            lim = SPEED_BIAS_MAX * self.speed_cmd
+            self.speed_bias = float(np.clip(self.speed_bias + SPEED_INTEGRAL * (self.speed_cmd - v_step), -lim, lim))
+        self.last_td = (x, t)
         st.footsteps.append(self.wbc.feet[swing][0].copy())
         st.touchdowns.append((st.t_step, 0.0 if stance == "left" else 1.0, *st.alip_c, *st.alip_l, *st.target[:2]))
         st.leaving = stance
