@@ -28,7 +28,7 @@ length T', ends with the momentum wanted for the commanded gait, ``l_des``:
 short steps), lateral ``∓ m H ω (W/2) tanh(ωT'/2)`` at the end of a left (−) / right (+) stance.
 
 Departures from the papers (documented in docs/walk.md): the step time is fixed per speed (it
-shortens when the step length would exceed ``max_step_m``; no step-time adaptation), the foot target
+shortens when the step length would exceed ``stride_m``; no step-time adaptation), the foot target
 is frozen for the last part of the swing, the placement is clipped to the leg's reach, and there is
 no MPC horizon (the planner is the deadbeat one-step law).
 """
@@ -142,7 +142,8 @@ class GaitParams:
     Attributes:
         step_s: nominal step time [s] (single support; switching is instantaneous).
         min_step_s: shortest step time [s] at high speed.
-        max_step_m: longest step (next contact ahead of / behind the stance contact) [m].
+        max_step_m: longest step (next contact ahead of / behind the stance contact) [m] (push recovery).
+        stride_m: the step length the timing aims for at speed (below ``max_step_m``, leaving room to recover) [m].
         width_m: nominal step width (distance between the feet) [m].
         min_width_m, max_width_m: lateral distance range between the feet [m] (no leg crossing).
         accel_mps2: commanded-speed ramp [m/s²].
@@ -150,17 +151,18 @@ class GaitParams:
 
     step_s: float = 0.35
     min_step_s: float = 0.25
-    max_step_m: float = 0.45
+    max_step_m: float = 0.6
+    stride_m: float = 0.36
     width_m: float = 0.2
     min_width_m: float = 0.12
-    max_width_m: float = 0.45
+    max_width_m: float = 0.6
     accel_mps2: float = 0.5
 
     def step_time(self, speed_mps: float) -> float:
-        """Step time at a commanded speed: nominal, shortened (down to ``min_step_s``) so S <= 0.8 max_step."""
+        """Step time at a commanded speed: nominal, shortened (down to ``min_step_s``) so that S <= ``stride_m``."""
         if speed_mps <= 0:
             return self.step_s
-        return float(np.clip(0.8 * self.max_step_m / speed_mps, self.min_step_s, self.step_s))
+        return float(np.clip(self.stride_m / speed_mps, self.min_step_s, self.step_s))
 
 
 def ramp_speed(t_s: float, target_mps: float, accel_mps2: float, start_s: float = 0.0) -> float:

@@ -235,7 +235,8 @@ class WalkController:
         self.steps += 1
         # speed integrator: the step's mean CoM speed against the command biases the planner's speed
         x, t = float(self.wbc.com[0]), self.t
-        if self.last_td is not None and t > self.last_td[1] and self.speed_cmd > 0:
+        steady = self.speed_cmd >= self.speed  # not while the command ramps (no wind-up)
+        if self.last_td is not None and t > self.last_td[1] and self.speed_cmd > 0 and steady:
             v_step = (x - self.last_td[0]) / (t - self.last_td[1])
             lim = SPEED_BIAS_MAX * self.speed_cmd
             self.speed_bias = float(np.clip(self.speed_bias + SPEED_INTEGRAL * (self.speed_cmd - v_step), -lim, lim))
