@@ -64,3 +64,25 @@ def test_a_hard_push_is_a_fall_not_an_error(robot):
     assert res.fell_at_s is not None and 0.2 < res.fell_at_s <= 1.5
     assert res.limited_by.startswith("fell")
     assert res.steady_speed_mps is None
+
+
+def test_progress_frames_and_cancel(robot):
+    from decart_kin.errors import Cancelled
+
+    seen: list[float] = []
+    frames: list[dict] = []
+    res = simulate(robot, WalkConfig(speed_mps=0.5, duration_s=0.4), progress=seen.append, on_frame=frames.append)
+    assert seen[0] == 0.0 and seen[-1] == 1.0 and seen == sorted(seen)
+    assert 10 <= len(frames) <= 14  # ~30 Hz of simulated time
+    assert {"t", "torso_pos", "qpos", "com", "alip", "footsteps", "stance"} <= frames[0].keys()
+    assert res.control_hz >= 500 and res.timestep_s > 0
+    with pytest.raises(Cancelled):
+        simulate(robot, WalkConfig(speed_mps=0.5, duration_s=0.4), cancel=lambda: True)
+
+
+@pytest.mark.slow
+def test_recovers_a_100_n_sagittal_push_while_walking(robot):
+    cfg = WalkConfig(speed_mps=0.5, duration_s=8.0, pushes=(Push(100.0, 4.0, "sagittal", 0.2),))
+    res = simulate(robot, cfg)
+    assert res.walked, res.limited_by
+    _limits_hold(res)
