@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from decart_kin.walk.config import RobotRef, Terrain
-from decart_kin.walk.search import SearchSpec, find
+from decart_kin.walk.search import SearchSpec, find, stop_now
 
 REPO = Path(__file__).resolve().parents[1]
 ROBOTS = ("decart", "decart_s", "g1")
@@ -244,6 +244,10 @@ def main(argv: list[str] | None = None) -> int:
                       f"limited by: {res.limited_by})", flush=True)
                 out.mkdir(parents=True, exist_ok=True)
                 json_path.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    except KeyboardInterrupt:
+        if backend is not None:
+            stop_now(backend)  # the running trials end now; the searches finished so far are in the JSON
+        raise
     finally:
         if backend is not None:
             backend.close()

@@ -115,16 +115,16 @@ def test_non_monotone_success_is_reported() -> None:
 
 
 def test_judge_needs_no_fall_and_the_speed_within_tolerance() -> None:
-    """Success = walked and |steady - commanded| <= max(10 %, 0.05 m/s); a fall or a lagging robot fails."""
+    """Success = walked and |steady - commanded| <= max(20 %, 0.1 m/s); a fall or a lagging robot fails."""
     spec = SearchSpec()
     cfg = WalkConfig(speed_mps=2.0, duration_s=10.0)
-    assert judge(spec, cfg, _result(True, 1.81))[0]
-    ok, why = judge(spec, cfg, _result(True, 1.79))
-    assert not ok and "outside 2 +- 0.200" in why
+    assert judge(spec, cfg, _result(True, 1.61))[0] and judge(spec, cfg, _result(True, 2.39))[0]
+    ok, why = judge(spec, cfg, _result(True, 1.59))
+    assert not ok and "outside 2 +- 0.400" in why
     ok, why = judge(spec, cfg, _result(False, 0.0))
     assert not ok and why.startswith("fell at 2.50 s")
     slow = WalkConfig(speed_mps=0.2, duration_s=10.0)
-    assert judge(spec, slow, _result(True, 0.249))[0] and not judge(spec, slow, _result(True, 0.26))[0]
+    assert judge(spec, slow, _result(True, 0.299))[0] and not judge(spec, slow, _result(True, 0.31))[0]
 
 
 def test_progress_and_cancel() -> None:

@@ -162,7 +162,7 @@ def _summary(label: str, config: Any, r: Any) -> None:
 
 def _find(args: argparse.Namespace, ref: Any, spec: Any, workers: int) -> int:
     from ..study.execute import LocalPool, make_backend
-    from ..walk.search import Inline, find
+    from ..walk.search import Inline, find, stop_now
 
     terrain = spec.terrain
     ref.build()  # a robot that cannot be built is refused here, once, before any worker starts
@@ -176,6 +176,7 @@ def _find(args: argparse.Namespace, ref: Any, spec: Any, workers: int) -> int:
     try:
         res = find(ref, spec, backend=backend, bar=True)
     except KeyboardInterrupt:
+        stop_now(backend)  # the running trials end now, not when they would have finished
         print("decart walk: interrupted", file=sys.stderr)
         return 130
     finally:
