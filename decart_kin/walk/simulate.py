@@ -13,7 +13,8 @@ the planner's step time, each ending in a short double support (:data:`DOUBLE_SU
 the leaving foot is unloaded; the swing foot lands where the deadbeat ALIP law places it (replanned
 every control step until :data:`FREEZE_PHASE` of the swing); a foot that touches the ground after
 :data:`EARLY_CONTACT_PHASE` of its swing ends the step early. The commanded speed ramps up at the
-gait's ``accel_mps2``.
+gait's ``accel_mps2``; a step-to-step integrator on the mean speed of each step biases the speed the
+planner is given (the ALIP's small mismatch with the plant would otherwise leave the speed ~10 % low).
 
 Departures from the paper (the authors' controller is ALIP + TSID in PyBullet): no MPC (the
 deadbeat one-step law), fixed step time per speed, a horizontal CoM task that asks for the ALIP's
@@ -46,20 +47,28 @@ CONTROL_HZ: Final = 500.0
 #: Standing time before the first step [s].
 SETTLE_S: Final = 0.5
 #: Double support at the end of each step [s] (the leaving foot's normal force ramps to zero).
-DOUBLE_SUPPORT_S: Final = 0.04
+DOUBLE_SUPPORT_S: Final = 0.01
 #: Swing phase after which the foot target is no longer replanned.
 FREEZE_PHASE: Final = 0.8
 #: Swing phase after which a ground contact of the swing foot ends the step.
-EARLY_CONTACT_PHASE: Final = 0.85
+EARLY_CONTACT_PHASE: Final = 0.95
 #: Swing apex height [m].
 SWING_APEX_M: Final = 0.07
 #: The swing foot aims this far below the ground at touch-down [m] (it lands with a small downward speed).
-TOUCHDOWN_DEPTH_M: Final = 0.005
+TOUCHDOWN_DEPTH_M: Final = 0.0
 #: Fall: torso height below this fraction of its standing height, or a tilt above FALL_TILT_RAD.
 FALL_HEIGHT_FRACTION: Final = 0.6
 FALL_TILT_RAD: Final = 0.8
 #: Sagittal speed gain of the horizontal CoM task [1/s] (ankle strategy).
 SPEED_GAIN: Final = 1.0
+#: Weight of the centre-of-pressure task in single support [1/(N·m)²] (0: off; see WalkController._com_task).
+COP_WEIGHT: Final = 1e-1
+#: Weight of the horizontal CoM task in single support while the CoP task is on (the z weight stays 1).
+COM_XY_WEIGHT: Final = 0.1
+#: Step-to-step speed integrator: bias += SPEED_INTEGRAL (command - the step's mean speed),
+#: |bias| <= SPEED_BIAS_MAX x command.
+SPEED_INTEGRAL: Final = 0.5
+SPEED_BIAS_MAX: Final = 0.5
 #: Frames for on_frame / record: one every this many seconds of simulated time.
 FRAME_PERIOD_S: Final = 1.0 / 30.0
 #: Normal force on a swing foot that counts as a touch-down [N].
@@ -123,6 +132,10 @@ class WalkController:
         self.qp_failures = 0
         self.last_tau = np.zeros(robot.nv - 6)
         self.motor_map = np.eye(len(robot.motor_names), robot.nv - 6)
+        self.t = 0.0
+        self.speed_cmd = 0.0
+        self.speed_bias = 0.0  # added to the planner's speed by the step-to-step speed integrator [m/s]
+        self.last_td: tuple[float, float] | None = None
 
     # -------------------------------------------------------------- helpers
     def _contact_point(self, side: str) -> np.ndarray:
@@ -153,6 +166,7 @@ class WalkController:
             self.home = w.com.copy()  # stand where the CoM starts (over the feet)
         walking = self.speed > 0 and t >= SETTLE_S
         speed = ramp_speed(t, self.speed, gait.accel_mps2, start_s=SETTLE_S) if walking else 0.0
+        self.t, self.speed_cmd = t, speed
         if walking and st.stance is None:
             self._start_step("left", t)
         ref = WbcReference(stance=(True, True), com_pos=self.home.copy(), com_vel=np.zeros(3),
@@ -202,7 +216,7 @@ class WalkController:
         if s < FREEZE_PHASE:
             fp = plan_footstep(self.model, gait, stance=stance, stance_xy=st.contact_xy, com_xy=w.com[:2],
                                L_contact=L, t_left_s=st.step_s - st.t_step, next_step_s=gait.step_time(speed),
-                               speed_mps=speed)
+                               speed_mps=max(0.0, speed + self.speed_bias))
             R = self._yaw_R()
             origin = self._sole_origin_for(np.array([*fp.foot_xy, 0.0]), R)
             st.target = np.array([origin[0], origin[1], -TOUCHDOWN_DEPTH_M])
@@ -219,6 +233,14 @@ class WalkController:
     def _touchdown(self, stance: Side, swing: Side) -> None:
         st = self.state
         self.steps += 1
+        # speed integrator: the step's mean CoM speed against the command biases the planner's speed
+        x, t = float(self.wbc.com[0]), self.t
+        steady = self.speed_cmd >= self.speed  # not while the command ramps (no wind-up)
+        if self.last_td is not None and t > self.last_td[1] and self.speed_cmd > 0 and steady:
+            v_step = (x - self.last_td[0]) / (t - self.last_td[1])
+            lim = SPEED_BIAS_MAX * self.speed_cmd
+            self.speed_bias = float(np.clip(self.speed_bias + SPEED_INTEGRAL * (self.speed_cmd - v_step), -lim, lim))
+        self.last_td = (x, t)
         st.footsteps.append(self.wbc.feet[swing][0].copy())
         st.touchdowns.append((st.t_step, 0.0 if stance == "left" else 1.0, *st.alip_c, *st.alip_l, *st.target[:2]))
         st.leaving = stance
@@ -226,7 +248,11 @@ class WalkController:
         self._start_step(swing, 0.0)
 
     def _com_task(self, ref: WbcReference, stance: Side, speed: float) -> None:
-        """CoM reference: constant height; horizontally the ALIP's own acceleration plus a sagittal speed term."""
+        """CoM reference: constant height; horizontally the ALIP's own acceleration plus a sagittal speed term.
+
+        In single support the centre of pressure is also asked to stay at the contact point (``COP_WEIGHT``),
+        which is what the ALIP's L̇ = m g c assumes; the horizontal CoM task is then weak (``COM_XY_WEIGHT``).
+        """
         w = self.wbc
         st = self.state
         c = w.com[:2] - st.contact_xy
@@ -235,6 +261,11 @@ class WalkController:
         ref.com_pos = np.array([w.com[0], w.com[1], self.home[2] if self.home is not None else w.com[2]])
         ref.com_vel = np.array([w.vcom[0], w.vcom[1], 0.0])
         ref.com_acc = np.array([acc[0], acc[1], 0.0])
+        if COP_WEIGHT > 0 and ref.stance != (True, True):
+            p, R = w.feet[stance]
+            ref.cop_weight = COP_WEIGHT
+            ref.cop_point = {stance: p + R @ self.corner_mid}
+            ref.com_weight = (COM_XY_WEIGHT, COM_XY_WEIGHT, 1.0)
 
 
 def _ground_lift(model: Any, data: Any, skip_geom: int) -> float:
