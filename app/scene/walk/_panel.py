@@ -462,7 +462,7 @@ class WalkPanel:
         else:
             self.push_arrow.visible = False
         self.label.position = (float(torso[0]), float(torso[1]), float(torso[2]) + 0.55)
-        self.label.text = f"t = {float(f['t']):.2f} s   x = {torso[0]:.2f} m"
+        self.label.text = f"t = {float(f['t']):.3f} s   x = {torso[0]:.2f} m"
         self.label.visible = True
         if self.follow.value:
             look = np.asarray(WALK_ORIGIN) + np.array([torso[0], torso[1] + 0.5 * SERIAL_OFFSET_Y

@@ -40,6 +40,9 @@ MAX_WALL_S: Final = 600.0
 MEMORY_LIMIT_BYTES: Final = 3 * 1024**3
 #: A worker asked to stop is killed if it has not ended after this long [s].
 STOP_GRACE_S: Final = 2.0
+#: The simulation makes a frame every this much simulated time [s]: at this machine's RTF of ~0.2 that is ~24
+#: frames per wall second (the fixed 1/30 s of a recorded walk would give 6); see SEND_PERIOD_S for fast machines.
+FRAME_PERIOD_S: Final = 1.0 / 120.0
 #: The worker sends at most one frame per this much wall time [s] (30 frames/s to the browser).
 SEND_PERIOD_S: Final = 1.0 / 30.0
 #: Frames the queue holds before the worker drops new ones (about a second of walking).
@@ -315,8 +318,11 @@ def _walk(request: WalkRequest, out: Any, conn: Any) -> None:
         return cmds.stop
 
     kwargs: dict[str, Any] = {"on_frame": on_frame, "cancel": cancel, "record": request.record}
-    if live is not None and "live" in inspect.signature(simulate).parameters:
+    params = inspect.signature(simulate).parameters
+    if live is not None and "live" in params:
         kwargs["live"] = live
+    if "frame_period_s" in params:
+        kwargs["frame_period_s"] = FRAME_PERIOD_S
     try:
         result = simulate(robot, config, **kwargs)
     except Cancelled as exc:
