@@ -19,6 +19,13 @@ pytestmark = [*MARKS, pytest.mark.slow]
 START_TIMEOUT_S = 240.0  # a loaded 2-core machine: spawning the worker and building the biped take 10-60 s
 
 
+def _close_notices(page) -> None:
+    """Close viser's notices (the software-WebGL one) at once, by script: a click can miss a sliding notice."""
+    close_notices(page, timeout_s=1.0)
+    page.evaluate("() => document.querySelectorAll('.mantine-Notification-closeButton').forEach(b => b.click())")
+    time.sleep(0.5)
+
+
 def _walk(server, page) -> dict:
     return session_of(server, page)["walk"]
 
@@ -51,12 +58,18 @@ def test_walk_tab_walks_is_pushed_and_stops(page, server):
     assert p["force_n"] == 40.0 and p["direction"] == "forward"
     # the push reached the simulation within 100 ms of simulated time of the click
     assert 0.0 <= p["applied_s"] - p["click_sim_s"] <= 0.1, p
-    wait(lambda: (_walk(server, page)["push"] or {}).get("arrow_shown") or _walk(server, page)["push"]["outcome"],
-         "the push arrow", timeout_s=60.0)
+    shot = _walk(server, page)["push"]["arrow_shown"]  # the push lasts 200 ms of simulated time: 1-2 s here
+    if shot:
+        _close_notices(page)
+        page.screenshot(path=str(SHOTS / "walk.png"))
     result = wait(lambda: (_walk(server, page)["push"] or {}).get("outcome"), "the push's outcome", timeout_s=180.0)
     visible_text(page, "recovered" if result == "recovered" else "fell").wait_for(timeout=10_000)
-    close_notices(page)
-    page.screenshot(path=str(SHOTS / "walk.png"))
+    assert _walk(server, page)["push"]["arrow_frames"] > 0  # frames were drawn with the push's arrow
+    if not shot:
+        _close_notices(page)
+        page.screenshot(path=str(SHOTS / "walk.png"))
+    page.get_by_text("Speed: commanded").first.scroll_into_view_if_needed()
+    page.screenshot(path=str(SHOTS / "walk_charts.png"))
     page.get_by_role("button", name="Stop walk").click()
     stopped = wait_session(server, page, lambda s: not s["walk"]["running"], "the walk to stop", timeout_s=30.0)
     assert stopped["walk"]["state"] in ("stopped", "fell", "finished")

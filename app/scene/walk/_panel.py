@@ -40,13 +40,13 @@ PUSH_DIRECTIONS: Final = {"forward": ("sagittal", 1.0), "backward": ("sagittal",
 PUSH_S: Final = 0.2  #: every push of the tab lasts 200 ms (the walking issue's pushes)
 #: A push counts as recovered when the robot is still up this long after the push ended [s].
 RECOVER_S: Final = 2.0
-FORCE_SCALE_M_PER_N: Final = 0.001  #: contact force arrows: 1 mm per N
+FORCE_SCALE_M_PER_N: Final = 0.002  #: contact force arrows: 2 mm per N
 PUSH_SCALE_M_PER_N: Final = 0.004  #: push arrow: 4 mm per N
 CHART_EVERY_S: Final = 0.25  #: charts are redrawn at most this often [s of wall time]
 RTF_WINDOW_S: Final = 3.0  #: the real-time factor is measured over this much wall time [s]
 REPLAY_SPEEDS: Final = {"0.25x": 0.25, "0.5x": 0.5, "1x": 1.0, "2x": 2.0}
 REPLAY_FPS: Final = 30.0  #: replay frames per wall second
-CAMERA_OFFSET: Final = (0.6, -2.4, 0.55)  #: follow camera, from the torso [m]
+CAMERA_OFFSET: Final = (1.3, -2.1, 0.45)  #: follow camera, from the torso [m]
 
 
 @dataclass
@@ -58,6 +58,7 @@ class PushState:
     click_sim_s: float | None = None  #: the newest simulated time the tab had when the button was clicked [s]
     applied_s: float | None = None  #: simulated time the push was seen in the simulation [s]
     outcome: str = ""  #: "" (pending) / "recovered" / "fell"
+    arrow_frames: int = 0  #: frames drawn with the push arrow shown
 
 
 @dataclass
@@ -160,7 +161,7 @@ class WalkPanel:
         self.ground = sc.add_grid("/walk/ground", width=24.0, height=6.0, cell_size=0.25, section_size=1.0,
                                   position=(10.0, 0.0, 0.0))
         self.steps = sc.add_point_cloud("/walk/footsteps", points=np.zeros((1, 3), np.float32),
-                                        colors=(40, 40, 40), point_size=0.04, point_shape="square", visible=False)
+                                        colors=(30, 110, 200), point_size=0.05, point_shape="square", visible=False)
         self.com = sc.add_icosphere("/walk/com", radius=0.035, color=(230, 120, 0), visible=False)
         self.com_line = sc.add_line_segments("/walk/com_drop", points=np.zeros((1, 2, 3), np.float32),
                                              colors=(230, 120, 0), thickness=0.006, visible=False)
@@ -459,6 +460,8 @@ class WalkPanel:
             tail = torso - PUSH_SCALE_M_PER_N * push
             self.push_arrow.points = np.array([[tail, torso]], np.float32)
             self.push_arrow.visible = True
+            if self.push.click_sim_s is not None:
+                self.push.arrow_frames += 1
         else:
             self.push_arrow.visible = False
         self.label.position = (float(torso[0]), float(torso[1]), float(torso[2]) + 0.55)
@@ -664,6 +667,7 @@ class WalkPanel:
                            for o in self.runners[1:] if o.frame],
                 "push": {"direction": p.direction, "force_n": p.force_n, "click_sim_s": p.click_sim_s,
                          "applied_s": p.applied_s, "outcome": p.outcome, "arrow_shown": bool(self.push_arrow.visible),
+                         "arrow_frames": p.arrow_frames,
                          "text": str(self.push_text.content)} if p.click_sim_s is not None else None,
                 "result": r.result if r else None,
                 "replay": {"playing": self.replay_playing, "index": self.replay_index,
