@@ -37,7 +37,8 @@ import numpy as np
 
 from ..errors import Cancelled, InvalidInput
 from .alip import AlipModel, GaitParams, Side, plan_footstep, ramp_speed, swing_reference
-from .config import STEADY_FRACTION, WalkConfig, WalkResult
+from .config import STEADY_FRACTION, Push, WalkConfig, WalkResult
+from .live import LiveInput
 from .wbc import SIDES, WbcParams, WbcReference, WholeBodyQP
 
 #: Controller rate [Hz] (one QP per period; the plant steps at its own timestep in between). 500 Hz, not
@@ -134,6 +135,7 @@ class WalkController:
         self.motor_map = np.eye(len(robot.motor_names), robot.nv - 6)
         self.t = 0.0
         self.speed_cmd = 0.0
+        self.ramp_from: tuple[float, float] | None = None  # (time [s], commanded speed [m/s]) of a live change
         self.speed_bias = 0.0  # added to the planner's speed by the step-to-step speed integrator [m/s]
         self.last_td: tuple[float, float] | None = None
 
@@ -154,6 +156,11 @@ class WalkController:
         return w.hg_ang + w.mass * np.array([r[1] * u[2] - r[2] * u[1], r[2] * u[0] - r[0] * u[2],
                                              r[0] * u[1] - r[1] * u[0]])
 
+    def set_speed(self, t: float, speed_mps: float) -> None:
+        """A new commanded speed from time ``t`` on, reached through the speed ramp (a live change)."""
+        self.ramp_from = (t, self.speed_cmd)
+        self.speed = float(speed_mps)
+
     # -------------------------------------------------------------- one step
     def step(self, t: float, q: np.ndarray, v: np.ndarray, feet_force: dict[str, float]) -> tuple[np.ndarray, bool]:
         """Joint torques (n,) for the plant state (q, v) at time t; and whether the QP solved.
@@ -164,8 +171,13 @@ class WalkController:
         w.update(q, v)
         if self.home is None:
             self.home = w.com.copy()  # stand where the CoM starts (over the feet)
-        walking = self.speed > 0 and t >= SETTLE_S
-        speed = ramp_speed(t, self.speed, gait.accel_mps2, start_s=SETTLE_S) if walking else 0.0
+        walking = (self.speed > 0 or st.stance is not None) and t >= SETTLE_S
+        if self.ramp_from is None:
+            speed = ramp_speed(t, self.speed, gait.accel_mps2, start_s=SETTLE_S) if walking else 0.0
+        else:  # a live speed change: from the speed commanded then, at the gait's acceleration
+            t0, v0 = self.ramp_from
+            dv = self.speed - v0
+            speed = v0 + math.copysign(min(abs(dv), gait.accel_mps2 * max(0.0, t - max(t0, SETTLE_S))), dv)
         self.t, self.speed_cmd = t, speed
         if walking and st.stance is None:
             self._start_step("left", t)
@@ -319,7 +331,9 @@ def _foot_bodies(robot: Any, model: Any) -> dict[str, int]:
 
 def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None] | None = None,
              cancel: Callable[[], bool] | None = None, on_frame: Callable[[dict[str, Any]], None] | None = None,
-             record: bool = False, gait: GaitParams | None = None, params: WbcParams | None = None) -> WalkResult:
+             record: bool = False, gait: GaitParams | None = None, params: WbcParams | None = None,
+             live: Callable[[float], LiveInput | None] | None = None,
+             frame_period_s: float = FRAME_PERIOD_S) -> WalkResult:
     """Walk ``robot`` as ``config`` asks; a fall is a result (``walked`` false).
 
     Args:
@@ -332,6 +346,10 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
             plant's control vector, at every control step, so the run can be replayed open-loop).
         gait: planner timing and limits (default :class:`GaitParams`).
         params: whole-body QP gains and weights (default :class:`WbcParams`).
+        live: polled at every control step with the simulated time; a returned
+            :class:`~decart_kin.walk.live.LiveInput` applies at once (a new speed through the ramp, a push
+            starting now, or a stop: the run ends as "stopped by the user", not a fall).
+        frame_period_s: simulated time between two ``on_frame`` calls [s] (at least one control step).
     """
     import mujoco
 
@@ -353,7 +371,10 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
     x0 = float(data.qpos[ix.root_q])
     xs = np.empty(n_ctrl + 1)
     xs[0] = x0
-    frame_every = max(1, int(round(FRAME_PERIOD_S / control_dt)))
+    frame_every = max(1, int(round(float(frame_period_s) / control_dt)))
+    record_every = max(1, int(round(FRAME_PERIOD_S / control_dt)))
+    live_pushes: list[tuple[float, Push]] = []  # (start [s], push) of the pushes given through live
+    stopped = False  # a live stop ended the run before control step k
     progress_every = max(1, n_ctrl // 100)
     cancel_every = max(1, int(round(0.05 / control_dt)))
     rec: dict[str, list[Any]] = {k: [] for k in ("t", "qpos", "torso_pos", "com", "alip", "speed_cmd", "motor_tau")}
@@ -380,6 +401,16 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
                     mujoco.mj_contactForce(model, data, c, force6)
                     fz += abs(force6[0])
             feet_force[side] = fz
+        if live is not None:
+            inp = live(t)
+            if inp is not None:
+                if inp.stop:
+                    limited_by, stopped = "stopped by the user", True
+                    break
+                if inp.speed_mps is not None:
+                    ctl.set_speed(t, inp.speed_mps)
+                if inp.push is not None:
+                    live_pushes.append((t, inp.push))
         tau, _ok = ctl.step(t, q, v, feet_force)
         # robot.ctrl's mapping (motor torques = motor_map(q) @ joint torques, in actuator order) with the
         # motor map the QP was bounded with at this very state, computed once per control step
@@ -389,37 +420,45 @@ def simulate(robot: Any, config: WalkConfig, *, progress: Callable[[float], None
             ctrl_log.append(ctrl.copy())
         np.maximum(peak_cmd, np.abs(data.ctrl[ix.actuators]) / effort, out=peak_cmd)
         data.xfrc_applied[torso, :3] = 0.0
+        push_started = None
         for p in config.pushes:
             if p.at_s <= t < p.at_s + p.duration_s:
                 data.xfrc_applied[torso, :3] += p.force_world()
+                push_started = p.at_s
+        for t0, p in live_pushes:
+            if t0 <= t < t0 + p.duration_s:
+                data.xfrc_applied[torso, :3] += p.force_world()
+                push_started = t0
         for _ in range(n_sub):
             mujoco.mj_step(model, data)
             np.maximum(peak, np.abs(data.actuator_force[ix.actuators]) / effort, out=peak)
         residuals.append(robot.loop_residual(model, data))
         xs[k + 1] = data.qpos[ix.root_q]
-        if record or (on_frame is not None and k % frame_every == 0):
-            if k % frame_every == 0:
-                frame = _frame(t + control_dt, model, data, ix, ctl, config)
-                if on_frame is not None:
-                    on_frame(frame)
-                if record:
-                    rec["t"].append(frame["t"])
-                    rec["qpos"].append(np.array(data.qpos))
-                    rec["torso_pos"].append(np.array(frame["torso_pos"]))
-                    rec["com"].append(np.array(frame["com"]))
-                    rec["alip"].append(np.concatenate([ctl.state.alip_c, ctl.state.alip_l]))
-                    rec["speed_cmd"].append(frame["speed_cmd"])
-                    rec["motor_tau"].append(np.array(data.actuator_force[ix.actuators]))
+        fall = _fallen(data, ix, z0)
+        want_frame = on_frame is not None and (k % frame_every == 0 or bool(fall))
+        if want_frame or (record and k % record_every == 0):
+            frame = _frame(t + control_dt, model, data, ix, ctl, config)
+            if want_frame and on_frame is not None:
+                frame.update(_frame_extras(model, data, ix, torso, effort, residuals[-1], push_started,
+                                           bool(fall), ctl))
+                on_frame(frame)
+            if record and k % record_every == 0:
+                rec["t"].append(frame["t"])
+                rec["qpos"].append(np.array(data.qpos))
+                rec["torso_pos"].append(np.array(frame["torso_pos"]))
+                rec["com"].append(np.array(frame["com"]))
+                rec["alip"].append(np.concatenate([ctl.state.alip_c, ctl.state.alip_l]))
+                rec["speed_cmd"].append(frame["speed_cmd"])
+                rec["motor_tau"].append(np.array(data.actuator_force[ix.actuators]))
         if progress is not None and k % progress_every == 0:
             progress(k / n_ctrl)
-        fall = _fallen(data, ix, z0)
         if fall:
             fell_at = t + control_dt
             limited_by = "fell: " + fall
             break
     wall = time.perf_counter() - wall0
     cpu = time.process_time() - cpu0
-    n_done = k + 1
+    n_done = k if stopped else k + 1
     t_end = n_done * control_dt
     xs = xs[: n_done + 1]
     distance = float(xs[-1] - x0)
@@ -486,7 +525,7 @@ def _fallen(data: Any, ix: Any, z0: float) -> str:
 def _frame(t: float, model: Any, data: Any, ix: Any, ctl: WalkController, config: WalkConfig) -> dict[str, Any]:
     """The state for drawing at time t (plain lists)."""
     st = ctl.state
-    speed = ramp_speed(t, config.speed_mps, ctl.gait.accel_mps2, start_s=SETTLE_S) if config.speed_mps > 0 else 0.0
+    speed = float(ctl.speed_cmd)
     return {
         "t": t,
         "torso_pos": [float(c) for c in data.qpos[ix.root_q: ix.root_q + 3]],
@@ -498,4 +537,32 @@ def _frame(t: float, model: Any, data: Any, ix: Any, ctl: WalkController, config
         "footsteps": [[float(c) for c in p] for p in st.footsteps[-8:]],
         "target": [float(c) for c in st.target],
         "speed_cmd": speed,
+    }
+
+
+def _frame_extras(model: Any, data: Any, ix: Any, torso: int, effort: np.ndarray, residual_m: float,
+                  push_started_s: float | None, fell: bool, ctl: WalkController) -> dict[str, Any]:
+    """What a live view draws beside the pose: contact forces, motor torques, loop residual, the push."""
+    import mujoco
+
+    force6 = np.zeros(6)
+    contacts = []
+    for c in range(data.ncon):
+        con = data.contact[c]
+        mujoco.mj_contactForce(model, data, c, force6)
+        f_world = con.frame.reshape(3, 3).T @ force6[:3]  # on geom2 from geom1 (the normal points 1 -> 2)
+        if model.geom_bodyid[con.geom2] == 0:
+            f_world = -f_world  # the robot is geom1: the force on it is the opposite
+        elif model.geom_bodyid[con.geom1] != 0:
+            continue  # robot on robot
+        contacts.append(([float(x) for x in con.pos], [float(x) for x in f_world]))
+    return {
+        "contact_forces": contacts,
+        "speed": float(ctl.wbc.vcom[0]),
+        "motor_tau": [float(x) for x in data.actuator_force[ix.actuators]],
+        "motor_effort": [float(x) for x in effort],
+        "loop_residual_m": float(residual_m),
+        "push": [float(x) for x in data.xfrc_applied[torso, :3]],
+        "push_started_s": push_started_s,
+        "fell": fell,
     }
