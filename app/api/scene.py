@@ -50,6 +50,8 @@ class WalkOut(BaseModel):
     push: dict[str, Any] | None = Field(default=None, description="the latest push and its outcome")
     result: dict[str, Any] | None = Field(default=None, description="the run's `decart walk --json` when done")
     status: str = Field(default="", description="the tab's status line")
+    replay: dict[str, Any] | None = Field(default=None, description="the replay of the last walk")
+    search: dict[str, Any] | None = Field(default=None, description="the tab's walking-limit searches")
 
 
 class TabOut(BaseModel):

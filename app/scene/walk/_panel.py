@@ -44,6 +44,10 @@ FORCE_SCALE_M_PER_N: Final = 0.002  #: contact force arrows: 2 mm per N
 PUSH_SCALE_M_PER_N: Final = 0.004  #: push arrow: 4 mm per N
 CHART_EVERY_S: Final = 0.25  #: charts are redrawn at most this often [s of wall time]
 RTF_WINDOW_S: Final = 3.0  #: the real-time factor is measured over this much wall time [s]
+#: The searches the tab runs (label -> ``decart walk`` options).
+SEARCHES: Final = {"max flat speed": {"find": "max-speed"},
+                   "max push, sagittal": {"find": "max-push", "direction": "sagittal"},
+                   "max push, lateral": {"find": "max-push", "direction": "lateral"}}
 REPLAY_SPEEDS: Final = {"0.25x": 0.25, "0.5x": 0.5, "1x": 1.0, "2x": 2.0}
 REPLAY_FPS: Final = 30.0  #: replay frames per wall second
 CAMERA_OFFSET: Final = (1.3, -2.1, 0.45)  #: follow camera, from the torso [m]
@@ -110,6 +114,10 @@ class WalkPanel:
         self.replay_index: int | None = None  #: the recorded frame drawn by the replay (None: not replaying)
         self._replay_gen = 0
         self._scrub_echo = False
+        self.search_job: str | None = None
+        self.search_status = ""  #: the search job's status ("queued", "running", "done", "failed", "cancelled")
+        #: (design digest, search) -> the figure found, for this design and the ones before it in this tab
+        self.limits: dict[tuple[str, str], str] = {}
         g.add_markdown(
             "**Walk**: the tab's design as a 35 kg biped in MuJoCo (every closed chain), driven by the ALIP "
             "footstep planner and the whole-body QP, simulated in a worker process and drawn here live.")
@@ -140,6 +148,14 @@ class WalkPanel:
                                                hint="1x is real time")
             self.b_play = g.add_button("Play / pause replay")
             self.replay_text = g.add_markdown("A walk that has ended can be replayed here.")
+        with g.add_folder("This design's walking limits (search jobs)"):
+            self.search_kind = g.add_dropdown("Search", tuple(SEARCHES), initial_value="max flat speed",
+                                              hint="bisection of fresh seeded simulations (decart walk --find), "
+                                                   "a job of the server's pool: minutes on this machine")
+            self.b_search = g.add_button("Run search")
+            self.b_search_cancel = g.add_button("Cancel search")
+            self.search_progress = g.add_progress_bar(0.0, animated=False)
+            self.search_text = g.add_markdown("No search run in this tab yet.")
         with g.add_folder("Charts"):
             self.charts = WalkCharts(g, MOTOR_NAMES)
         self.b_start.on_click(lambda _: None if self.start() else None)
@@ -150,6 +166,8 @@ class WalkPanel:
         self.speed.on_update(lambda _: self._on_speed())
         self.replay_time.on_update(lambda _: self._on_scrub())
         self.b_play.on_click(lambda _: self.toggle_replay())
+        self.b_search.on_click(lambda _: None if self.search(str(self.search_kind.value)) else None)
+        self.b_search_cancel.on_click(lambda _: self.cancel_search())
         s.events.subscribe(DesignChanged, self._on_design)
         s.events.subscribe(SessionClosed, lambda _e: self.close())
         self.root = s.scene.add_frame("/walk", show_axes=False, position=WALK_ORIGIN)
@@ -278,7 +296,8 @@ class WalkPanel:
             threading.Thread(target=self.start, daemon=True).start()
 
     def close(self) -> None:
-        """The tab went: every process of the walk ends (killed after a short grace)."""
+        """The tab went: every process of the walk ends (killed after a short grace); a search is cancelled."""
+        self.cancel_search()
         self._gen += 1
         runners, self.runners = list(self.runners), []
         for r in runners:
@@ -539,6 +558,63 @@ class WalkPanel:
             self.status.content += (f"  \nDecARt-S: {'walked' if s_res.get('walked') else 'fell'}, "
                                     f"{float(s_res.get('distance_m', 0.0)):.2f} m.")
 
+    # ------------------------------------------------------------- searches
+    def search(self, label: str) -> str:
+        """Run one search (:data:`SEARCHES`) on the tab's design as a job; returns the status text."""
+        from ...jobs import client_key
+        from ...walk_jobs import walk_job
+
+        with self.s.lock:
+            if label not in SEARCHES:
+                msg = f"search {label!r}: expected one of {', '.join(SEARCHES)}"
+            elif self.search_job is not None and self.search_status in ("queued", "running"):
+                msg = "A search is running: cancel it first."
+            else:
+                digest = self.s.design.digest()
+                try:
+                    job = walk_job(SEARCHES[label], design_toml=dumps(self.s.design))
+                    self.search_job = self.s.state.jobs.submit(
+                        "walk", f"Walk tab: {label}", job,
+                        on_change=lambda snap: self._on_search(label, digest, snap),
+                        client=client_key("tab", getattr(self.s.target, "client_id", "server")))
+                    self.search_status = "queued"
+                    msg = f"Searching {label} for design {digest[:8]}: queued…"
+                except Exception as exc:  # a refusal (busy pool, bound on work) is this tab's message
+                    msg = f"Search refused: {exc}"
+            self.search_text.content = msg
+            return msg
+
+    def cancel_search(self) -> None:
+        """Cancel the running search job."""
+        with self.s.lock:
+            job = self.search_job
+        if job is not None:
+            self.s.state.jobs.cancel(job)
+
+    def _on_search(self, label: str, digest: str, snap: dict[str, Any]) -> None:
+        with self.s.lock:
+            if self.s.closed:
+                return
+            status = str(snap["status"])
+            self.search_status = status
+            self.search_progress.value = 100.0 * float(snap.get("progress") or 0.0)  # type: ignore[misc]
+            if status == "done":
+                res = snap.get("result") or {}
+                key = "max_speed_mps" if label == "max flat speed" else "max_push_n"
+                v = res.get(key)
+                unit = "m/s" if key == "max_speed_mps" else "N"
+                self.limits[(digest, label)] = "not found (the lowest trial failed)" if v is None else f"{v:g} {unit}"
+            elif status in ("failed", "cancelled"):
+                self.limits.setdefault((digest, label), status if status == "cancelled" else
+                                       f"failed: {snap.get('error', '')}")
+            rows = ["| design | search | found |", "|---|---|---|"]
+            now = self.s.design.digest()
+            for (d, lab), v in self.limits.items():
+                rows.append(f"| {d[:8]}{' (this)' if d == now else ''} | {lab} | {v} |")
+            head = (f"{label}: {status} {100 * float(snap.get('progress') or 0):.0f} %"
+                    f"{' · ' + str(snap.get('message')) if snap.get('message') else ''}")
+            self.search_text.content = head + ("\n\n" + "\n".join(rows) if self.limits else "")
+
     # ------------------------------------------------------------- replay
     def _replayable(self) -> tuple[Runner, dict[str, Any]] | None:
         r = self.runners[0] if self.runners else None
@@ -677,5 +753,8 @@ class WalkPanel:
                            "torso_pos": [float(c) for c in r.record["torso_pos"][self.replay_index]]
                            if r and r.record is not None and self.replay_index is not None else None},
                 "status": str(self.status.content),
+                "search": {"status": self.search_status, "text": str(self.search_text.content),
+                           "limits": [{"design_digest": d, "search": lab, "found": v}
+                                      for (d, lab), v in self.limits.items()]},
             }
 
