@@ -164,7 +164,7 @@ def floor_us(leg, params, n: int = 300) -> tuple[float, float]:
     import pinocchio as pin
     from scipy.linalg import lapack
 
-    from decart_kin.fast.search import default_runner
+    from decart_kin.fast._search import default_runner
 
     m = leg.model
     d = m.createData()

@@ -14,8 +14,9 @@ import pytest
 
 from decart_kin.fast import FastParams, fast_for_design, fast_for_leg, leg_for_design, leg_from_urdf, scan
 from decart_kin.fast import bound as B
+from decart_kin.fast._geometry import geometry_for
+from decart_kin.fast._search import default_runner, non_monotone_pairs
 from decart_kin.fast.peers import PEERS, peer_path, peers_dir
-from decart_kin.fast.search import default_runner, geometry_for, non_monotone_pairs
 
 P = FastParams()
 CASSIE_LEG = ("left-hip-roll", "left-hip-yaw", "left-hip-pitch", "left-knee", "left-shin", "left-tarsus", "left-foot")

@@ -24,7 +24,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..errors import InvalidInput, InvalidModelFile
+from ..errors import InvalidInput
 from ._geometry import SwingGeometry, geometry_for
 from ._leg import leg_for_design, leg_from_urdf
 from ._leg_spec import LegSpec

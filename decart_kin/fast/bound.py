@@ -52,10 +52,10 @@ from typing import Any, Literal, cast
 import numpy as np
 
 from ..errors import InvalidInput
-from .controller import BIG
-from .geometry import SwingGeometry
-from .leg_spec import LegSpec
-from .swing import CubicSwing
+from ._controller import BIG
+from ._geometry import SwingGeometry
+from ._leg_spec import LegSpec
+from ._swing import CubicSwing
 
 #: Samples of τ ∈ [0, 1] of the reference path (ends included; Δτ = 1/50; vs 401 samples the bound moves by < 0.1 %).
 N_SAMPLES = 51
