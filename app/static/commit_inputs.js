@@ -20,12 +20,23 @@
     dirty = e.target;
   }, true);
 
+  // The box's formatter (react-number-format) reads an edit as the change between the
+  // selection it recorded at the last keydown and the caret now, against the value it last
+  // formatted. With the keystrokes held back, that record is the last typed key's caret: for
+  // "0.3" typed over "0" it says "one character typed at index 2 of a 1-character value", an
+  // edit past the end, which the formatter discards (the box snapped back to 0). So the replay
+  // is preceded by a keydown with the whole text selected: the edit then reads "the whole
+  // value replaced by the typed text", which is what the person did.
   function commit(el) {
     if (!el || dirty !== el) return;
     dirty = null;
+    const end = el.value.length;
+    try { el.setSelectionRange(0, end); } catch (_) { /* a detached box: replay anyway */ }
+    el.dispatchEvent(new KeyboardEvent("keydown", { bubbles: true, key: "Unidentified" }));
     const ev = new Event("input", { bubbles: true });
     replayed.add(ev);
     el.dispatchEvent(ev);
+    try { el.setSelectionRange(el.value.length, el.value.length); } catch (_) { /* blurred */ }
   }
 
   // Commit before the box's own key and blur handlers run (they would restore the old text).

@@ -1,0 +1,58 @@
+"""A first-time user's first minute in real chromium (issue 25): each test reproduces one thing they met.
+
+Typing is key by key (``keyboard.type``), clicks and reads go through the page; what the
+server then holds is read from ``GET /api/scene``.
+"""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from .helpers import MARKS, number_box, session_of, visible_text, wait, wait_session
+
+pytestmark = MARKS
+
+
+def _type_keys(page, box, text: str, finish: str) -> None:
+    """Click ``box``, select its text and type ``text`` one key at a time, then press ``finish``."""
+    box.click()
+    box.press("Control+a")
+    page.keyboard.type(text, delay=50)
+    page.keyboard.press(finish)
+
+
+@pytest.mark.parametrize(
+    ("label", "field", "text", "finish"),
+    [
+        ("x forward [m]", "x", "0.3", "Enter"),
+        ("x forward [m]", "x", "0.05", "Tab"),
+        ("x forward [m]", "x", "-0.1", "Enter"),
+        ("x forward [m]", "x", ".15", "Enter"),
+        ("roll [rad]", "roll", "0.2", "Tab"),
+    ],
+)
+def test_a_decimal_typed_into_a_box_showing_0_is_applied(page, server, label, field, text, finish):
+    box = number_box(page, label)
+    assert box.input_value() == "0"  # every foot-target box but height starts at 0
+    _type_keys(page, box, text, finish)
+    want = float(text)
+    s = wait_session(server, page, lambda s: abs(s["requested"][field] - want) < 1e-9, f"{field} = {text}")
+    assert s["requested"][field] == pytest.approx(want)
+    wait(lambda: float(box.input_value()) == pytest.approx(want), f"the box showing {text}")
+
+
+def test_a_decimal_typed_into_a_joint_box_after_stand_is_applied(page, server):
+    page.locator("input.mantine-Select-input").filter(visible=True).first.click()
+    page.get_by_role("option", name="Motors (joint space)").click()
+    page.get_by_role("button", name="Stand (reset the pose)").click()
+    box = number_box(page, "hip_yaw [rad]")
+    wait(lambda: box.input_value() in ("0", "-0"), "hip_yaw at 0 after Stand")
+    _type_keys(page, box, "0.2", "Enter")
+    s = wait_session(server, page, lambda s: abs(s["q"][0] - 0.2) < 1e-9, "hip_yaw = 0.2")
+    assert s["q"][0] == pytest.approx(0.2)
+    time.sleep(0.5)
+    assert float(box.input_value()) == pytest.approx(0.2)
+    visible_text(page, "Joints [rad]").wait_for(timeout=10_000)
+    assert session_of(server, page)["q"][0] == pytest.approx(0.2)
