@@ -74,14 +74,46 @@ def results_table(results: Mapping[Any, FastResult | None], status: Mapping[Any,
     return "\n".join(lines)
 
 
-def trial_lines(trials: Mapping[LegName, Sequence[str]]) -> str:
-    """The trials of a run so far, one line per leg: each duration tried and pass/fail (markdown)."""
+def bracket(result: FastResult) -> tuple[float | None, float | None]:
+    """(failing, passing) durations [s] of the search's final bracket: the trial the chart draws dashed, and FAST.
+
+    The failing end is the slowest failing trial below FAST (the slowest one tried when none passed),
+    the rule of :func:`decart_kin.fast.plot.limit_chart`.
+    """
+    fast = result.fast_s
+    below = [t.duration_s for t in result.trials if not t.passed and (fast is None or t.duration_s < fast)]
+    return (max(below) if below else None), fast
+
+
+def _mark(duration_s: float, passed: bool) -> str:
+    return f"{duration_s:.3f} s {'✓' if passed else '✗'}"
+
+
+def trial_lines(trials: Mapping[LegName, Sequence[str]],
+                results: Mapping[LegName, FastResult | None] | None = None) -> str:
+    """The trials of a run, one line per leg (markdown).
+
+    A leg whose search has ended lists every trial of its result, shortest first, with the final
+    bracket (the failing trial the chart draws dashed, and FAST) in bold between brackets; a leg still
+    searching lists the trials reported so far.
+    """
     out = []
     for leg, lines in trials.items():
-        if lines:
+        result = None if results is None else results.get(leg)
+        if result is not None and result.trials:
+            lo, hi = bracket(result)
+            cells = []
+            for t in sorted(result.trials, key=lambda t: t.duration_s):
+                cell = _mark(t.duration_s, t.passed)
+                if t.duration_s in (lo, hi):
+                    cell = f"**[{cell}]**"
+                cells.append(cell)
+            out.append(f"**{leg}** trials ({len(cells)}, shortest first; bold: the final bracket): "
+                       + " · ".join(cells))
+        elif lines:
             marks = " · ".join(t.removeprefix("T = ").replace(" s passed", " s ✓").replace(" s failed", " s ✗")
                                for t in lines)
-            out.append(f"**{leg}** trials: {marks}")
+            out.append(f"**{leg}** trials so far: {marks}")
     return "  \n".join(out)
 
 

@@ -91,7 +91,7 @@ class FastPanel:
             self.replay.stop()  # a new run: the replay showed the previous one
         self.progress.value = 100.0 * e.progress  # type: ignore[misc]  # viser's setter
         self.message.content = e.message
-        self.trial_log.content = trial_lines(e.trials)
+        self.trial_log.content = trial_lines(e.trials, e.results)
         self._results = {str(k): v for k, v in e.results.items()}
         self._status = {str(k): v for k, v in e.status.items()}
         self._draw_table()

@@ -6,6 +6,7 @@ server then holds is read from ``GET /api/scene``.
 
 from __future__ import annotations
 
+import re
 import time
 
 import pytest
@@ -56,3 +57,30 @@ def test_a_decimal_typed_into_a_joint_box_after_stand_is_applied(page, server):
     assert float(box.input_value()) == pytest.approx(0.2)
     visible_text(page, "Joints [rad]").wait_for(timeout=10_000)
     assert session_of(server, page)["q"][0] == pytest.approx(0.2)
+
+
+_TRIAL = re.compile(r"(\d+\.\d{3}) s ([✓✗])")
+
+
+def _trial_line(page, leg: str) -> str:
+    """The line of ``leg`` in the FAST tab's trial log ("DecARt trials ..."), or ''."""
+    log = page.locator("p").filter(has_text=" trials").filter(visible=True)
+    lines = [ln for text in log.all_inner_texts() for ln in text.split("\n")]
+    return next((ln for ln in lines if ln.startswith(f"{leg} trials")), "")
+
+
+def test_the_fast_trial_list_is_every_trial_of_the_search_with_the_bracket_marked(page, server):
+    page.get_by_role("tab", name="FAST").click()
+    page.get_by_role("button", name="Run FAST").click()
+    visible_text(page, "FAST done").wait_for(timeout=120_000)
+    s = session_of(server, page)
+    for leg in ("DecARt", "DecARt-S"):
+        result = s["fast"][leg]
+        trials = sorted(result["trials"], key=lambda t: t["duration_s"])
+        want = [(f"{t['duration_s']:.3f}", "✓" if t["passed"] else "✗") for t in trials]
+        line = wait(lambda leg=leg, want=want: (t := _trial_line(page, leg)) and _TRIAL.findall(t) == want and t,
+                    f"{leg}'s line listing its {len(want)} trials")
+        fast = result["fast_s"]
+        failing = max(t["duration_s"] for t in trials if not t["passed"] and t["duration_s"] < fast)
+        assert f"[{fast:.3f} s ✓]" in line and f"[{failing:.3f} s ✗]" in line, line  # the final bracket
+        assert line.count("[") == 2, line
