@@ -5,8 +5,8 @@ The runs are :class:`~app.scene.fast_runs.FastRuns`, the replay on the leg is
 :mod:`app.scene.fast_format`; this module is the GUI that draws their events. The folder "Why FAST stops here"
 shows, for the chosen leg, the fastest passing and the first failing trial: each
 joint's torque and speed against its limits and the foot velocity error against its
-bound (:mod:`app.scene.fast_chart`). The folder "Add a robot" (:mod:`app.scene.fast_robot`) measures an
-uploaded URDF/MJCF leg and adds it as a column of the table and a choice of the chart.
+bound (:mod:`app.scene.fast_chart`). The folder "Add a robot" (:mod:`app.scene.fast_robot`) measures
+uploaded URDF/MJCF legs and adds each as a column of the table and a choice of the chart (removable).
 """
 
 from __future__ import annotations
@@ -99,20 +99,23 @@ class FastPanel:
     def _draw_table(self) -> None:
         """The results table: DecARt, DecARt-S and, once added, the uploaded robot's column."""
         results, status = dict(self._results), dict(self._status)
-        r = self.robot
-        if r.name:
-            results[r.name], status[r.name] = r.result, r.status
+        for name, r in self.robot.robots.items():
+            results[name], status[name] = r.result, r.status
         self.table.content = results_table(results, status)
 
     def _on_robot(self) -> None:
-        """The uploaded robot's run changed: its column, and its entry in the chart's leg choice."""
+        """An uploaded robot's run changed, or one was removed: the columns, and the chart's leg choices."""
         with self.s.lock:
             self._draw_table()
-            name = self.robot.name
-            options = (*LEGS, name) if name else LEGS
+            robots = self.robot.robots
+            options = (*LEGS, *robots)
+            shown = str(self.chart_leg.value)
             if tuple(self.chart_leg.options) != options:
-                self.chart_leg.options = options  # type: ignore[assignment]  # a robot's name beside the legs
-            if name and self.robot.result is not None and str(self.chart_leg.value) == name:
+                self.chart_leg.options = options  # type: ignore[assignment]  # the robots' names beside the legs
+                if shown not in options:
+                    self.chart_leg.value = LEGS[0]  # type: ignore[misc]  # viser's setter
+                    self._draw_charts()
+            if shown in robots and robots[shown].result is not None:
                 self._draw_charts()
 
     def _on_finished(self, e: FastFinished) -> None:
@@ -126,8 +129,8 @@ class FastPanel:
                 c.remove()
             self.charts = []
             leg = str(self.chart_leg.value)
-            result = (self.robot.result if leg == self.robot.name and leg
-                      else self._chart_results.get(leg))  # type: ignore[call-overload]
+            robot = self.robot.robots.get(leg)
+            result = robot.result if robot is not None else self._chart_results.get(leg)  # type: ignore[call-overload]
             if result is None:
                 self.chart_note.content = f"No FAST result for {leg} yet."
                 return

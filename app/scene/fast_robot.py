@@ -1,4 +1,4 @@
-"""FAST tab, "Add a robot": an uploaded URDF/MJCF leg measured as one more column beside DecARt and DecARt-S.
+"""FAST tab, "Add a robot": uploaded URDF/MJCF legs measured as columns beside DecARt and DecARt-S (several, removable).
 
 The form takes what ``decart fast --urdf`` takes: the file (viser's upload button), the foot frame,
 the hip-pitch joint, the leg joints (comma-separated, chain order), the knee joint (blank: the one leg
@@ -8,7 +8,8 @@ After an upload the leg fields are filled with :func:`decart_kin.fast.leg_guess.
 Untrusted input: the same limits as ``POST /api/fast`` (:mod:`app.fast_upload`: size, a bare file
 name, no DTD or entities, a temporary folder); every field is checked before anything is replaced
 or queued, and a refusal names the field. The run is a job of the tab (:meth:`app.jobs.JobManager.submit`,
-the tab's per-client cap), with progress, cancelled by a new run or when the tab closes.
+the tab's per-client cap), with progress, cancelled by a new run of the same file, its removal or when the
+tab closes.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import functools
 import re
 import tempfile
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -111,23 +113,41 @@ def column_name(filename: str) -> str:
     return f"{stem} (file)" if stem in LEGS else stem
 
 
+#: Most uploaded robots side by side in the FAST table (it keeps its width at 1280 px).
+MAX_ROBOTS = 4
+
+
+@dataclass
+class Robot:
+    """One uploaded robot's column: its name, latest run number, job, status and result."""
+
+    name: str
+    run: int = 0
+    job: str | None = None
+    status: str = ""
+    result: FastResult | None = None
+
+
 class RobotRow:
-    """The "Add a robot" folder: the form, its job, and the robot's result (``name``, ``result``, ``status``)."""
+    """The "Add a robot" folder: the form, and every added robot's job and result (:attr:`robots`, in order added).
+
+    ``name``, ``result`` and ``status`` are those of the robot added last (empty before the first).
+    """
 
     def __init__(self, s: Session, on_change: Callable[[], None]):
         """Add the folder to the current GUI container of ``s``; ``on_change`` redraws the table and chart."""
         self.s = s
         self.on_change = on_change
-        self.name = ""  #: the column of the robot (empty before the first run)
-        self.result: FastResult | None = None
-        self.status = ""
+        #: the added robots by column name, in the order added
+        self.robots: dict[str, Robot] = {}
+        self._last = ""
         self._file: tuple[str, str] | None = None  # (bare name, text) of the accepted upload
-        self._job: str | None = None
         self._run = 0
         g = s.gui
         with g.add_folder("Add a robot (URDF or MJCF)", expand_by_default=False):
             g.add_markdown("Measure any robot's leg with the same procedure: upload its URDF or MJCF, check the leg "
-                           "(guessed from the names), then **Add as a row**.")
+                           f"(guessed from the names), then **Add as a column**. Up to {MAX_ROBOTS} robots stay "
+                           "side by side; uploading the same file again re-measures its column.")
             self.upload = g.add_upload_button("Upload URDF / MJCF", mime_type=".urdf,.xml",
                                               hint="a .urdf or MJCF .xml file, at most 1.5 MB, no meshes needed")
             self.file_note = g.add_markdown("No file yet.")
@@ -136,12 +156,33 @@ class RobotRow:
             self.leg = g.add_text("Leg joints", "", hint="comma-separated, root to foot; other joints are locked")
             self.knee = g.add_text("Knee joint", "", hint="blank: the one leg joint whose name contains 'knee'")
             self.params = g.add_text("Params", "", hint="NAME=VALUE, comma-separated, e.g. springs=compliant")
-            self.b_add = g.add_button("Add as a row")
+            self.b_add = g.add_button("Add as a column",
+                                      hint="measures the robot's FAST and adds it as a column of the table")
             self.progress = g.add_progress_bar(0.0, animated=False)
             self.message = g.add_markdown("")
+            self.remove_choice = g.add_dropdown("Robot to remove", ("–",), initial_value="–", visible=False)
+            self.b_remove = g.add_button("Remove its column", visible=False)
         self.upload.on_upload(lambda e: self._on_upload(e.target.value))
         self.b_add.on_click(lambda _: self._on_add())
+        self.b_remove.on_click(lambda _: self.remove(str(self.remove_choice.value)))
         s.events.subscribe(SessionClosed, lambda _: self.cancel())
+
+    @property
+    def name(self) -> str:
+        """The column of the robot added last ('' before the first)."""
+        return self._last if self._last in self.robots else ""
+
+    @property
+    def result(self) -> FastResult | None:
+        """The FAST result of the robot added last (None until it is done)."""
+        r = self.robots.get(self.name)
+        return None if r is None else r.result
+
+    @property
+    def status(self) -> str:
+        """The status of the robot added last ('' before the first)."""
+        r = self.robots.get(self.name)
+        return "" if r is None else r.status
 
     # the form -----------------------------------------------------------------
     def _refuse(self, exc: Exception) -> None:
@@ -181,60 +222,93 @@ class RobotRow:
         self.add()
 
     def add(self) -> str | None:
-        """Check the form and start the robot's FAST job (cancelling the previous one); returns the job id."""
+        """Check the form and start the robot's FAST job as a column beside the others; returns the job id.
+
+        The same file added again re-measures its own column (cancelling its previous job); a further
+        robot beyond :data:`MAX_ROBOTS` is refused (remove one first).
+        """
         name, text = self._file or ("", "")
         try:
             if not name:
                 raise FieldRefused("file", "upload a URDF (.urdf) or MJCF (.xml) file first")
             job = parse_form(name, text, str(self.foot.value), str(self.hip.value), str(self.leg.value),
                              str(self.knee.value), str(self.params.value))
+            column = column_name(name)
+            if column not in self.robots and len(self.robots) >= MAX_ROBOTS:
+                raise FieldRefused("file", f"{len(self.robots)} robots are in the table already (at most "
+                                           f"{MAX_ROBOTS}): remove one first ({', '.join(self.robots)})")
         except FieldRefused as exc:
             self._refuse(exc)
             return None
         s = self.s
         with s.lock:
-            self.cancel()
+            old = self.robots.get(column)
+            if old is not None and old.job is not None:
+                s.state.jobs.cancel(old.job)
             self._run += 1
-            self.name = column_name(name)
-            self.result = None
-            self.status = "queued"
+            robot = self.robots[column] = Robot(column, run=self._run, status="queued")
+            self._last = column
             try:
-                self._job = s.state.jobs.submit(
-                    "fast", self.name, job, on_change=functools.partial(self._on_job, self._run),
+                robot.job = s.state.jobs.submit(
+                    "fast", column, job, on_change=functools.partial(self._on_job, column, self._run),
                     client=client_key("tab", getattr(s.target, "client_id", "server")))
             except DecartError as exc:  # this tab's job cap or a full queue
-                self.status = "failed"
+                robot.status = "failed"
                 self._refuse(exc)
+                self._show_removable()
                 self.on_change()
                 return None
             self.progress.value = 0.0  # type: ignore[misc]  # viser's setter
-            self.message.content = f"Running FAST on **{self.name}**…"
+            self.message.content = f"Running FAST on **{column}**…"
+            self._show_removable()
         self.on_change()
-        return self._job
+        return robot.job
 
-    def _on_job(self, run: int, snap: dict[str, Any]) -> None:
+    def remove(self, column: str) -> bool:
+        """Take ``column``'s robot out of the table (cancelling its job); False when there is no such robot."""
         with self.s.lock:
-            if run != self._run or self.s.closed:
+            robot = self.robots.pop(column, None)
+            if robot is None:
+                return False
+            if robot.job is not None:
+                self.s.state.jobs.cancel(robot.job)
+            self.message.content = f"**{column}** removed."
+            self._show_removable()
+        self.on_change()
+        return True
+
+    def _show_removable(self) -> None:
+        names = tuple(self.robots)
+        self.remove_choice.options = names or ("–",)  # type: ignore[assignment]  # viser's setter
+        self.remove_choice.value = names[-1] if names else "–"  # type: ignore[misc]  # viser's setter
+        self.remove_choice.visible = self.b_remove.visible = bool(names)  # type: ignore[misc]
+
+    def _on_job(self, column: str, run: int, snap: dict[str, Any]) -> None:
+        with self.s.lock:
+            robot = self.robots.get(column)
+            if robot is None or run != robot.run or self.s.closed:
                 return
             status = snap["status"]
             self.progress.value = 100.0 * float(snap["progress"])  # type: ignore[misc]  # viser's setter
-            self.status = f"{100 * snap['progress']:.0f} %" if status == "running" else status
+            robot.status = f"{100 * snap['progress']:.0f} %" if status == "running" else status
             line = str(snap.get("message") or "")
             if status == "running" and line:
-                self.message.content = f"**{self.name}**: {line}"
+                self.message.content = f"**{column}**: {line}"
             elif status == "failed":
-                self.message.content = f"**Refused** – {snap['error']}"
+                self.message.content = f"**Refused** – {column}: {snap['error']}"
             elif status == "done":
                 res: FastJobResult = snap["result"]
-                self.result = res.result
+                robot.result = res.result
+                robot.job = None
                 fast = "no duration passes" if res.result.fast_s is None else f"FAST {res.result.fast_s:.3f} s"
-                self.message.content = f"**{self.name}** added: {fast}."
+                self.message.content = f"**{column}** added: {fast}."
             elif status == "cancelled":
-                self.message.content = f"**{self.name}**: cancelled."
+                self.message.content = f"**{column}**: cancelled."
             self.on_change()  # under the lock: the table never shows a state older than this one
 
     def cancel(self) -> None:
-        """Cancel the robot's running job, if any."""
-        if self._job is not None:
-            self.s.state.jobs.cancel(self._job)
-            self._job = None
+        """Cancel every robot's running job."""
+        for robot in list(self.robots.values()):
+            if robot.job is not None:
+                self.s.state.jobs.cancel(robot.job)
+                robot.job = None

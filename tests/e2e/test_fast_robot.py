@@ -67,7 +67,7 @@ def test_upload_a_robot_and_see_its_row(page, server):
     type_into(foot, "toe")
     foot.press("Tab")
     time.sleep(0.5)
-    page.get_by_role("button", name="Add as a row").click()
+    page.get_by_role("button", name="Add as a column").click()
     page.locator("p").filter(has_text="foot frame:").filter(has_text="'toe'").filter(visible=True).first.wait_for(
         timeout=20_000)
     type_into(foot, "foot")
@@ -76,7 +76,7 @@ def test_upload_a_robot_and_see_its_row(page, server):
     type_into(params, "resolution_s=0.005")
     params.press("Tab")
     time.sleep(0.5)
-    page.get_by_role("button", name="Add as a row").click()
+    page.get_by_role("button", name="Add as a column").click()
     wait(lambda: _cell(page, "decart_s", "FAST [s]") not in (None, "–"), "the robot's FAST in the table", 120)
     fast = float(_cell(page, "decart_s", "FAST [s]") or "nan")
     assert 0.05 < fast < 2.0

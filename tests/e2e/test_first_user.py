@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import re
 import time
+import urllib.request
 
 import pytest
 
@@ -84,3 +85,35 @@ def test_the_fast_trial_list_is_every_trial_of_the_search_with_the_bracket_marke
         failing = max(t["duration_s"] for t in trials if not t["passed"] and t["duration_s"] < fast)
         assert f"[{fast:.3f} s ✓]" in line and f"[{failing:.3f} s ✗]" in line, line  # the final bracket
         assert line.count("[") == 2, line
+
+
+def test_added_robots_stay_side_by_side_and_each_can_be_removed(page, server):
+    from .test_fast_robot import _cell, _text_box, _upload
+
+    files = {name: urllib.request.urlopen(server["base"] + url, timeout=10).read()
+             for name, url in (("decart_s.urdf", "/api/urdf?serial=true"), ("decart.urdf", "/api/urdf"))}
+    page.get_by_role("tab", name="FAST").click()
+    page.get_by_text("Add a robot (URDF or MJCF)").click()
+    add = page.get_by_role("button", name="Add as a column")
+    for name, data in files.items():
+        _upload(page, name, data)
+        wait(lambda: _text_box(page, "Hip-pitch joint").input_value() == "leg_pitch", f"{name}'s guessed leg")
+        for label, value in (("Foot frame", "foot"), ("Params", "resolution_s=0.01")):
+            box = _text_box(page, label)
+            box.click()
+            box.press("Control+a")
+            page.keyboard.type(value, delay=20)
+            box.press("Tab")
+        time.sleep(0.5)
+        add.click()
+        column = name.removesuffix(".urdf")
+        wait(lambda column=column: _cell(page, column, "status") == "done", f"{column}'s FAST", 180)
+    # both columns, beside DecARt and DecARt-S: the second upload did not replace the first
+    for column in ("decart_s", "decart"):
+        assert _cell(page, column, "FAST [s]") not in (None, "–"), column
+    assert _cell(page, "DecARt", "FAST [s]") is not None and _cell(page, "DecARt-S", "FAST [s]") is not None
+    page.locator("input.mantine-Select-input").filter(visible=True).last.click()  # "Robot to remove"
+    page.get_by_role("option", name="decart_s", exact=True).click()
+    page.get_by_role("button", name="Remove its column").click()
+    wait(lambda: _cell(page, "decart_s", "FAST [s]") is None, "decart_s's column gone")
+    assert _cell(page, "decart", "FAST [s]") not in (None, "–")
