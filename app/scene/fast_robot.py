@@ -164,7 +164,7 @@ class RobotRow:
             self.b_remove = g.add_button("Remove its column", visible=False)
         self.upload.on_upload(lambda e: self._on_upload(e.target.value))
         self.b_add.on_click(lambda _: self._on_add())
-        self.b_remove.on_click(lambda _: self.remove(str(self.remove_choice.value)))
+        self.b_remove.on_click(lambda _: self._on_remove())
         s.events.subscribe(SessionClosed, lambda _: self.cancel())
 
     @property
@@ -264,6 +264,9 @@ class RobotRow:
         self.on_change()
         return robot.job
 
+    def _on_remove(self) -> None:
+        self.remove(str(self.remove_choice.value))
+
     def remove(self, column: str) -> bool:
         """Take ``column``'s robot out of the table (cancelling its job); False when there is no such robot."""
         with self.s.lock:
@@ -279,9 +282,9 @@ class RobotRow:
 
     def _show_removable(self) -> None:
         names = tuple(self.robots)
-        self.remove_choice.options = names or ("–",)  # type: ignore[assignment]  # viser's setter
+        self.remove_choice.options = names or ("–",)
         self.remove_choice.value = names[-1] if names else "–"  # type: ignore[misc]  # viser's setter
-        self.remove_choice.visible = self.b_remove.visible = bool(names)  # type: ignore[misc]
+        self.remove_choice.visible = self.b_remove.visible = bool(names)
 
     def _on_job(self, column: str, run: int, snap: dict[str, Any]) -> None:
         with self.s.lock:

@@ -5,8 +5,8 @@ geometry). Each is a child of the link it is fixed to (upper gear: thigh, lower
 gear: shin), so it turns with that link in the very scene update that poses the leg:
 they counter-rotate about the two knee axes. The URDF's plain gear cylinders are
 hidden (their nodes replaced by empty, hidden frames). The 4-bar is drawn as a
-highlighted parallelogram outline in the ``hip_link`` frame (thigh, knee link,
-parallel bar, hip link), redrawn on every pose.
+highlighted parallelogram outline (thigh, knee link, parallel bar, hip link), each
+side fixed in its own link's frame, so it too moves with the leg by itself.
 """
 
 from __future__ import annotations
@@ -24,6 +24,8 @@ from .theme import FOUR_BAR_GOLD, GEAR_STEEL, HIGHLIGHT_RGB
 _LENGTH = ACTUATED_JOINTS.index("leg_length")
 #: Visuals of the generated URDF that these meshes replace.
 URDF_GEAR_VISUALS = ("knee_gear_upper", "knee_gear_lower")
+#: The link each side of the 4-bar outline belongs to, in :meth:`decart_kin.knee.FourBar.outline`'s order.
+FOUR_BAR_LINKS = ("thigh", "knee_link", "parallel_bar", "hip_link")
 
 
 class KneeView:
@@ -54,14 +56,18 @@ class KneeView:
                 ("shin", "lower", meshes[1], pair.lower_in_shin_m),
             )
         )
-        self.four_bar = scene.add_line_segments(
-            f"{leg.node('hip_link')}/teach_four_bar",
-            self._outline(0.0),
-            np.array(FOUR_BAR_GOLD, np.uint8),
-            thickness=0.012,
-            visible=visible,
-        )
-        self._j3: float | None = None
+        # each side of the parallelogram is part of one link: drawn fixed in that link's frame, it moves with
+        # the leg in the same browser frame (new segment points would be drawn a frame after the joints)
+        poses = leg.link_poses()
+        hip_inv = np.linalg.inv(poses["hip_link"])
+        outline = self._outline(float(leg.last_angles.get("leg_length", 0.0)))
+        self.four_bar: list[viser.LineSegmentsHandle] = []
+        for link, seg in zip(FOUR_BAR_LINKS, outline, strict=True):
+            T = np.linalg.inv(hip_inv @ poses[link])  # hip_link -> this link
+            local = seg @ T[:3, :3].T + T[:3, 3]
+            self.four_bar.append(scene.add_line_segments(
+                f"{leg.node(link)}/teach_four_bar", local[None].astype(np.float32),
+                np.array(FOUR_BAR_GOLD, np.uint8), thickness=0.012, visible=visible))
 
     def _outline(self, j3: float) -> np.ndarray:
         pts = four_bar_points(self.design, j3).outline()  # (4, 2, 3): thigh, knee-link side, bar, hip-link side
@@ -73,24 +79,21 @@ class KneeView:
             h.color = rgb
 
     def on_pose(self, q) -> None:
-        """Redraw the 4-bar for pose ``q`` (the gears move with their links by themselves)."""
-        j3 = float(q[_LENGTH])
-        if j3 != self._j3:
-            self._j3 = j3
-            self.four_bar.points = self._outline(j3)
+        """Nothing to redraw: the gears and the 4-bar's sides move with their links by themselves."""
 
     def set_visible(self, visible: bool) -> None:
         """Show or hide the gears and the 4-bar outline."""
-        for h in (self.upper, self.lower, self.four_bar):
+        for h in (self.upper, self.lower, *self.four_bar):
             h.visible = visible
 
     def highlight(self, on: bool) -> None:
         """Draw the gears and the 4-bar in the highlight colour (a lesson step about them) or plainly."""
         self._colour(HIGHLIGHT_RGB if on else GEAR_STEEL)
-        self.four_bar.colors = np.array(HIGHLIGHT_RGB if on else FOUR_BAR_GOLD, np.uint8)
-        self.four_bar.thickness = 0.018 if on else 0.012
+        for side in self.four_bar:
+            side.colors = np.array(HIGHLIGHT_RGB if on else FOUR_BAR_GOLD, np.uint8)
+            side.thickness = 0.018 if on else 0.012
 
     def remove(self) -> None:
         """Remove the meshes and the outline (the leg's own nodes go with the leg)."""
-        for h in (self.upper, self.lower, self.four_bar):
+        for h in (self.upper, self.lower, *self.four_bar):
             h.remove()

@@ -273,18 +273,28 @@ def _serial_labels(key: _SameLayout, targets: tuple[Target, ...] | None) -> tupl
 
 
 class PartLabels:
-    """The labels of one leg view; ``set_visible`` is the "labels" toggle."""
+    """The labels of one leg view; ``set_visible`` is the "labels" toggle, :meth:`follow` moves them with the leg.
+
+    Each text hangs under the leg's still root node, at its link's pose (:meth:`LegView.link_poses`) times its
+    place in that link, recomputed in the same scene batch as every pose: a label under the moving link itself
+    is drawn a browser frame behind its part (viser's label renderer reads the parent's world matrix before the
+    frame's transforms are applied), and that frame stays on screen when no further one is drawn. Leader lines
+    are plain geometry and stay under their links.
+    """
 
     def __init__(self, scene: viser.SceneApi, leg: LegView, spots: tuple[LabelSpot, ...], visible: bool = True):
-        """Add every label (and the leader line of a label standing off its part) under its link's node."""
+        """Add every label (and the leader line of a label standing off its part), placed at the leg's pose."""
+        self.leg = leg
+        self.spots = {s.key: s for s in spots}
         self.handles: dict[str, viser.LabelHandle] = {}
         self.leaders: dict[str, viser.LineSegmentsHandle] = {}
+        poses = leg.link_poses()
         for s in spots:
             node = leg.node(s.link)
             self.handles[s.key] = scene.add_label(
-                f"{node}/teach_label_{s.key}",
+                f"{leg.root}/teach_label_{s.key}",
                 s.text,
-                position=s.position if s.position is not None else s.part,
+                position=self._at(s, poses),
                 visible=visible,
                 font_screen_scale=FONT_SCALE,
                 anchor=s.anchor,
@@ -294,6 +304,18 @@ class PartLabels:
                     f"{node}/teach_leader_{s.key}", np.array([[s.part, s.position]], np.float32),
                     np.array(LEADER_RGB, np.uint8), thickness=LEADER_WIDTH_M, visible=visible,
                 )
+
+    @staticmethod
+    def _at(s: LabelSpot, poses: dict[str, np.ndarray]) -> Vec:
+        T = poses[s.link]
+        p = T[:3, :3] @ np.asarray(s.position if s.position is not None else s.part, float) + T[:3, 3]
+        return (float(p[0]), float(p[1]), float(p[2]))
+
+    def follow(self) -> None:
+        """Move every label to its part at the pose the leg is drawn in (call in the pose's scene batch)."""
+        poses = self.leg.link_poses()
+        for key, h in self.handles.items():
+            h.position = self._at(self.spots[key], poses)
 
     @property
     def texts(self) -> dict[str, str]:

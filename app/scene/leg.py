@@ -124,6 +124,7 @@ class LegView:
                                       opacity=opacity, cast_shadow=False, receive_shadow=False)
         self.moving: tuple[_MovingJoint, ...] = self._moving_joints()
         self.last_angles: dict[str, float] = {}  #: the angle each moving joint was last drawn at [rad]
+        self._poses: dict[str, np.ndarray] | None = None  # link -> pose in the root frame, at the angles drawn
 
     def _moving_joints(self) -> tuple[_MovingJoint, ...]:
         out = []
@@ -163,9 +164,43 @@ class LegView:
             handle.wxyz = tuple(vtf.SO3.from_matrix(T[:3, :3]).wxyz)
             handle.position = tuple(T[:3, 3])
         self.last_angles.clear()
+        self._poses = None
+
+    def link_poses(self) -> dict[str, np.ndarray]:
+        """Every link's pose (4, 4) in the leg's root frame at the angles drawn (the joint frames as sent).
+
+        What overlays kept in the root frame (labels) are placed with: a label whose parent is a moving
+        link is drawn one browser frame behind it (viser's label renderer reads the parent's world matrix
+        before that frame's transforms are applied), one under the still root frame is not.
+        """
+        if self._poses is None:
+            moving = {j.name: j for j in self.moving}
+            rel: dict[str, tuple[str, np.ndarray]] = {}
+            for joint, _ in self._joint_frames:
+                T = np.array(joint.origin, float)
+                j = moving.get(joint.name)
+                if j is not None:
+                    a = self.last_angles.get(joint.name, 0.0)
+                    T[:3, :3] = vtf.SO3(np.asarray(turned_wxyz(j.origin, j.axis, j.scale * a))).as_matrix()
+                rel[joint.child] = (joint.parent, T)
+            poses: dict[str, np.ndarray] = {}
+
+            def pose(link: str) -> np.ndarray:
+                if link not in poses:
+                    parent = rel.get(link)
+                    poses[link] = np.eye(4) if parent is None else pose(parent[0]) @ parent[1]
+                return poses[link]
+
+            for link in rel:
+                pose(link)
+            for joint, _ in self._joint_frames:
+                pose(joint.parent)
+            self._poses = poses
+        return self._poses
 
     def set_joints(self, values: Mapping[str, float]) -> None:
         """Pose the leg; ``values`` holds (at least) every actuated joint [rad]."""
+        self._poses = None
         last = self.last_angles
         for j in self.moving:
             if j.mimic is None:

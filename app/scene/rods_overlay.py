@@ -1,7 +1,8 @@
 """The ankle rods drawn on the leg: front rods blue, rear rods red when active, grey when not; margins listed.
 
 Every number comes from :func:`decart_kin.rods.solve_rods` (a :class:`~decart_kin.rods.RodState`);
-the end points are in the ``hip_link`` frame, so the segments hang under that link's scene node.
+the end points are in the ``hip_link`` frame; each rod is a rigid segment in its own frame under that link's
+scene node, posed on every pose (:class:`RodLines`), so it moves with the leg in the same browser frame.
 Rods are drawn thick and ``DRAW_OUTSET_M`` outside their channel planes (y = ±lateral offset), so
 the hip housing and the thigh do not hide them; each thigh and knee stage has a label naming
 its loaded set and its margin to the dead centre. The panel has its own knee (leg-length) slider
@@ -114,13 +115,92 @@ def rods_table(state: RodState) -> str:
     return "\n".join(lines)
 
 
+def _x_to(d: np.ndarray) -> tuple[float, float, float, float]:
+    """The quaternion (wxyz) of the shortest rotation taking +x onto the unit vector ``d``."""
+    c = float(d[0])
+    if c < -1.0 + 1e-12:  # opposite: half a turn about z
+        return (0.0, 0.0, 0.0, 1.0)
+    w, v = 1.0 + c, np.cross((1.0, 0.0, 0.0), d)
+    n = math.sqrt(w * w + float(v @ v))
+    return (w / n, float(v[0]) / n, float(v[1]) / n, float(v[2]) / n)
+
+
+class RodLines:
+    """The rods as rigid segments, one scene frame per rod under the hip link, posed on every pose.
+
+    A rod is rigid, so its segment is fixed in its own frame (from the origin along +x) and a pose moves
+    only that frame (position and orientation): viser applies frame poses in the same browser frame as the
+    leg's joints, while new segment points wait for a later frame (the rods hung at the previous pose's
+    shape on the moving thigh). ``points`` (N, 2, 3) are the drawn end points in the hip-link frame.
+    """
+
+    def __init__(self, scene: viser.SceneApi, parent: str, pts: np.ndarray, colors: np.ndarray,
+                 thickness: float, visible: bool):
+        """Add the rods' group frame under ``parent`` (the hip link's node) and one frame and segment per rod."""
+        self.scene = scene
+        self.group = scene.add_frame(f"{parent}/rods", show_axes=False, visible=visible)
+        self.frames: list[viser.FrameHandle] = []
+        self.lines: list[viser.LineSegmentsHandle] = []
+        self.lengths: list[float] = []
+        self.points = np.array(pts, np.float32)
+        for k, (a, b) in enumerate(self.points):
+            length = float(np.linalg.norm(b - a))
+            frame = scene.add_frame(f"{parent}/rods/rod_{k}", show_axes=False,
+                                    position=(float(a[0]), float(a[1]), float(a[2])),
+                                    wxyz=_x_to((b - a) / max(length, 1e-12)))
+            self.frames.append(frame)
+            self.lengths.append(length)
+            self.lines.append(scene.add_line_segments(
+                f"{parent}/rods/rod_{k}/line", np.array([[(0.0, 0.0, 0.0), (length, 0.0, 0.0)]], np.float32),
+                colors[k:k + 1], thickness=thickness))
+
+    @property
+    def visible(self) -> bool:
+        """Whether the rods are shown."""
+        return bool(self.group.visible)
+
+    @visible.setter
+    def visible(self, value: bool) -> None:
+        self.group.visible = value
+
+    @property
+    def thickness(self) -> float:
+        """The rods' line width [m]."""
+        return float(self.lines[0].thickness) if self.lines else 0.0
+
+    @thickness.setter
+    def thickness(self, value: float) -> None:
+        for line in self.lines:
+            line.thickness = value
+
+    def set_colors(self, colors: np.ndarray) -> None:
+        """(N, 2, 3) uint8 colours (:func:`rod_colors`)."""
+        for k, line in enumerate(self.lines):
+            line.colors = colors[k:k + 1]
+
+    def set_points(self, pts: np.ndarray) -> None:
+        """Pose every rod frame onto its end points (N, 2, 3) [m] in the hip-link frame."""
+        self.points = np.array(pts, np.float32)
+        for k, (a, b) in enumerate(self.points):
+            length = float(np.linalg.norm(b - a))
+            if abs(length - self.lengths[k]) > 1e-6:  # a rod is rigid; a solver that says otherwise is drawn
+                self.lengths[k] = length
+                self.lines[k].points = np.array([[(0.0, 0.0, 0.0), (length, 0.0, 0.0)]], np.float32)
+            self.frames[k].position = (float(a[0]), float(a[1]), float(a[2]))
+            self.frames[k].wxyz = _x_to((b - a) / max(length, 1e-12))
+
+    def remove(self) -> None:
+        """Remove the rods (their group frame and everything below it)."""
+        self.group.remove()
+
+
 class RodsOverlay:
     """Draws the rods for every pose; with ``gui`` a panel shows the active set and every rod's margins."""
 
     def __init__(self, s: Session, gui: bool = True):
         """Subscribe to the session's poses; with ``gui`` add the panel's text to the current GUI container."""
         self.s = s
-        self.segments: viser.LineSegmentsHandle | None = None
+        self.segments: RodLines | None = None
         self.show: viser.GuiCheckboxHandle | None = None
         self.summary: viser.GuiMarkdownHandle | None = None
         self.table: viser.GuiMarkdownHandle | None = None
@@ -200,23 +280,29 @@ class RodsOverlay:
         except DecartError as exc:
             if self.summary is not None:
                 self.summary.content = f"Rod solver: {exc}"
+            if self.segments is not None:  # not left standing at an earlier pose, off the leg
+                self.segments.visible = False
+            for h in self.labels.values():
+                h.visible = False
+            self.state = None
             return
         pts = drawn_points(solved.endpoints)
         active = tuple(bool(x) for x in np.asarray(solved.active).reshape(-1))
         if self.segments is None or self.segments.points.shape != pts.shape:
             if self.segments is not None:
                 self.segments.remove()
-            self.segments = self.s.scene.add_line_segments(
-                self.s.leg.node("hip_link") + "/rods",
-                pts,
-                rod_colors(active),
+            self.segments = RodLines(
+                self.s.scene, self.s.leg.node("hip_link"), pts, rod_colors(active),
                 thickness=0.5 * ROD_THICKNESS_M if self.quiet else ROD_THICKNESS_M,
                 visible=True if self.show is None else bool(self.show.value),
             )
         else:
-            self.segments.points = pts
+            self.segments.set_points(pts)
+            shown = True if self.show is None else bool(self.show.value)
+            if self.segments.visible != shown:
+                self.segments.visible = shown
             if active != self._active:
-                self.segments.colors = rod_colors(active)
+                self.segments.set_colors(rod_colors(active))
         self._active = active
         self.state = solved
         self._stage_labels(solved, pts)
@@ -229,7 +315,9 @@ class RodsOverlay:
         nearer the default side view); otherwise each channel has its own.
         """
         shown = (True if self.show is None else bool(self.show.value)) and not self.quiet
-        for key, text, mid, own in stage_labels(solved, pts):
+        T = self.s.leg.link_poses()["hip_link"]  # the labels hang under the leg's still root (see PartLabels)
+        for key, text, mid_hip, own in stage_labels(solved, pts):
+            mid = T[:3, :3] @ np.asarray(mid_hip, float) + T[:3, 3]
             visible = shown and own
             h = self.labels.get(key)
             if h is not None and not visible:  # a hidden label is not moved; it catches up when it shows again
@@ -238,7 +326,7 @@ class RodsOverlay:
                 continue
             if h is None:
                 self.labels[key] = self.s.scene.add_label(
-                    f"{self.s.leg.node('hip_link')}/rods_label_{key}", text,
+                    f"{self.s.leg.root}/rods_label_{key}", text,
                     position=(float(mid[0]), float(mid[1]), float(mid[2])),
                     visible=visible, font_screen_scale=0.75, anchor="center-left")
                 self._label_text[key] = text

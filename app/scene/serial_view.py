@@ -99,6 +99,8 @@ class SerialView:
             return False
         q = tuple(float(joints.get(n, 0.0)) for n in SERIAL_ACTUATED_JOINTS)
         self.leg.set_joints(dict(zip(SERIAL_ACTUATED_JOINTS, q, strict=True)))
+        if self.labels is not None:
+            self.labels.follow()  # in the same batch as the joints: the labels never lag their parts
         self.q = q
         return True
 

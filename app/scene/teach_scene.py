@@ -106,6 +106,7 @@ class TeachScene:
         """Redraw every overlay from this pose."""
         self.axis.on_pose(u.q)
         self.knee.on_pose(u.q)
+        self.labels.follow()
         if self.serial.shown and not (self.driven and u.source in DRIVEN_SOURCES):
             self.serial.follow(u)
         self._capability(u.q)
@@ -127,6 +128,7 @@ class TeachScene:
         return self.display.capability, self.s.design, self.capability.poses()
 
     def _on_frame(self, e: AnimationFrame) -> None:
+        print('FRAME', e.owner, e.serial_joints is not None, flush=True)
         if e.serial_joints is not None:
             self.driven = True
             self.serial.set_joints(e.serial_joints)

@@ -117,3 +117,87 @@ def test_added_robots_stay_side_by_side_and_each_can_be_removed(page, server):
     page.get_by_role("button", name="Remove its column").click()
     wait(lambda: _cell(page, "decart_s", "FAST [s]") is None, "decart_s's column gone")
     assert _cell(page, "decart", "FAST [s]") not in (None, "–")
+
+
+#: Watches, in every browser frame, where each part label is drawn against where its part is in that frame.
+#: viser's label renderer places a label at its node's position times its parent's world matrix as it stands
+#: when the renderer runs (before the frame's transforms are applied); the part is where its link's world
+#: matrix puts it after the frame is drawn. Each label's place in its link is measured at rest first.
+_WATCH_LABELS = """(watch) => {
+  const m = window.__viserMutable, W = window;
+  const mul = (e, p) => [e[0]*p[0] + e[4]*p[1] + e[8]*p[2] + e[12], e[1]*p[0] + e[5]*p[1] + e[9]*p[2] + e[13],
+                         e[2]*p[0] + e[6]*p[1] + e[10]*p[2] + e[14]];
+  const inv = (e) => [e[0], e[4], e[8], 0, e[1], e[5], e[9], 0, e[2], e[6], e[10], 0,
+                      -(e[0]*e[12] + e[1]*e[13] + e[2]*e[14]), -(e[4]*e[12] + e[5]*e[13] + e[6]*e[14]),
+                      -(e[8]*e[12] + e[9]*e[13] + e[10]*e[14]), 1];
+  const parentOf = (n) => n.slice(0, n.lastIndexOf('/'));
+  const names = Object.keys(m.nodeRefFromName);
+  const find = (root, end) => names.find((n) => n.startsWith(root + '/') && n.endsWith(end));
+  const px = (p) => {
+    const c = m.camera, v = mul(c.matrixWorldInverse.elements, p), e = c.projectionMatrix.elements;
+    const w = e[3]*v[0] + e[7]*v[1] + e[11]*v[2] + e[15];
+    const x = (e[0]*v[0] + e[4]*v[1] + e[8]*v[2] + e[12]) / w, y = (e[1]*v[0] + e[5]*v[1] + e[9]*v[2] + e[13]) / w;
+    const r = m.canvas.getBoundingClientRect();
+    return [(x + 1) / 2 * r.width, (1 - y) / 2 * r.height];
+  };
+  const world = (label, M) => mul(M, m.nodePoseData[label].position);
+  W.__watch = [];
+  for (const [root, key, link] of watch) {
+    const label = find(root, '/teach_label_' + key), linkNode = find(root, '/' + link);
+    if (!label || !linkNode) continue;
+    const P = m.nodeRefFromName[parentOf(label)].matrixWorld.elements;
+    const L = m.nodeRefFromName[linkNode].matrixWorld.elements;
+    W.__watch.push({label, linkNode, off: mul(inv(L), world(label, P))});
+  }
+  W.__lag = {frames: 0, max: 0, label: ''};
+  const raf = W.requestAnimationFrame.bind(W);
+  W.requestAnimationFrame = (cb) => raf((t) => {
+    const before = W.__watch.map((w) => Float64Array.from(m.nodeRefFromName[parentOf(w.label)].matrixWorld.elements));
+    cb(t);
+    W.__lag.frames += 1;
+    W.__watch.forEach((w, i) => {
+      const a = px(world(w.label, before[i])), b = px(mul(m.nodeRefFromName[w.linkNode].matrixWorld.elements, w.off));
+      const d = Math.hypot(a[0] - b[0], a[1] - b[1]);
+      if (d > W.__lag.max) { W.__lag.max = d; W.__lag.label = w.label; }
+    });
+  });
+  return W.__watch.length;
+}"""
+
+
+def _watch_labels(page, roots: tuple[str, ...]) -> int:
+    """Start watching the part labels of the legs under ``roots`` ("/leg", "/decart_s"); returns how many."""
+    from app.scene.labels import decart_parts, serial_parts
+    from decart_kin.design import default_design
+
+    d = default_design()
+    watch = [["/leg", s.key, s.link] for s in decart_parts(d)] + [["/decart_s", s.key, s.link]
+                                                                  for s in serial_parts(d)]
+    return page.evaluate(_WATCH_LABELS, [w for w in watch if w[0] in roots])
+
+
+def test_labels_stay_on_their_parts_in_every_frame_of_swing_both(page, server):
+    page.get_by_role("tab", name="Teach").click(timeout=60_000)
+    page.get_by_text("Scene", exact=True).first.click(timeout=60_000)
+    page.get_by_text("Show DecARt-S beside (same sole target)").click(timeout=60_000)
+    wait_session(server, page, lambda s: s["teach"]["serial_shown"], "DecARt-S shown beside DecARt")
+    time.sleep(1.5)  # at rest: every label drawn on its part
+    assert _watch_labels(page, ("/leg", "/decart_s")) >= 12
+    page.get_by_text("Try one motor", exact=True).first.click(timeout=60_000)
+    page.get_by_role("button", name="Swing both (same foot swing)").click(timeout=60_000)
+    wait_session(server, page, lambda s: s["teach"]["twin_frames"] > 40, "the twin swing playing", 60)
+    lag = page.evaluate("window.__lag")
+    assert lag["frames"] > 5, lag  # the browser drew the swing
+    assert lag["max"] < 2.0, lag  # [px]: every label where its part is, in every frame drawn
+
+
+def test_labels_stay_on_their_parts_in_every_frame_of_the_fast_replay(page, server):
+    page.get_by_role("tab", name="FAST").click()
+    page.get_by_role("button", name="Run FAST").click()
+    visible_text(page, "FAST done").wait_for(timeout=120_000)
+    time.sleep(1.0)
+    assert _watch_labels(page, ("/leg",)) >= 8
+    page.get_by_text("Play the FAST swing on the leg").click()
+    wait_session(server, page, lambda s: s["fast_replay"]["frames"] > 60, "the FAST swing replaying", 60)
+    lag = page.evaluate("window.__lag")
+    assert lag["frames"] > 5 and lag["max"] < 2.0, lag

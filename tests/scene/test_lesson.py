@@ -20,6 +20,8 @@ from decart_kin.serial_kinematics import serial_fk
 
 DECART_CHAIN = ("hip_yaw", "hip_roll", "leg_pitch")  # to hip_link
 TO_ANKLE = ("leg_length", "knee_upper", "knee_lower", "ankle_roll", "ankle_pitch", "ankle_joint")
+#: From hip_link to the link of each side of the 4-bar outline (thigh, knee link, parallel bar, hip link).
+FOUR_BAR_CHAINS = (("leg_length",), ("leg_length", "knee_upper"), ("leg_length", "knee_upper", "four_bar"), ())
 SERIAL_CHAIN = ("hip_yaw", "hip_roll", "leg_pitch", "knee", "ankle_roll", "ankle_pitch", "ankle_joint")
 
 
@@ -87,10 +89,17 @@ def test_each_frame_draws_leg_and_overlays_from_one_pose(tab, key):
             np.testing.assert_allclose(hip @ axis[0], 0.0, atol=1e-6)  # from the hip-pitch axis ...
             np.testing.assert_allclose(tip, AXIS_OVERSHOOT * fk.ankle_m, atol=1e-6)  # ... through this ankle
             st = solve_rods(d, q[3], q[4], q[5])
-            np.testing.assert_allclose(rods.segments.points, drawn_points(st.endpoints), atol=1e-6)
-            fb = four_bar_points(d, q[3]).outline()
-            drawn = np.asarray(teach.scene.knee.four_bar.points, float)
-            np.testing.assert_allclose(drawn - np.array([0.0, -0.045, 0.0]), fb, atol=1e-6)
+            want_rods = drawn_points(st.endpoints)
+            for frame, line, want_rod in zip(rods.segments.frames, rods.segments.lines, want_rods, strict=True):
+                T = hip @ _se3(frame)  # each rod as the scene shows it: its frame's pose, its fixed segment
+                ends = np.asarray(line.points, float)[0]
+                # viser skips a frame pose within np.allclose (rtol 1e-5) of the last one: a few micrometres
+                np.testing.assert_allclose([T @ ends[0], T @ ends[1]], [hip @ p for p in want_rod], atol=1e-5)
+            fb = four_bar_points(d, q[3]).outline() + np.array([0.0, -0.045, 0.0])
+            for chain, side, want in zip(FOUR_BAR_CHAINS, teach.scene.knee.four_bar, fb, strict=True):
+                T = _world(s.leg, DECART_CHAIN + chain)  # each side is fixed in its link: composed from the nodes
+                drawn = np.asarray(side.points, float)[0]
+                np.testing.assert_allclose([T @ drawn[0], T @ drawn[1]], [hip @ want[0], hip @ want[1]], atol=1e-6)
             cap = capability(d, q)
             e = teach.scene.capability.legs["decart"].ellipsoid
             # viser skips a pose update within np.allclose of the last one (rtol 1e-5): a few micrometres
@@ -259,9 +268,17 @@ def test_labels_have_leaders_from_the_parts_they_name(tab):
     centre = {m.name: m.centre for m in motor_spots(d)}
     for name, labels in (("decart", teach.scene.labels), ("serial", teach.scene.serial.labels)):
         assert len(labels.handles) >= 5, name
+        leg = labels.leg
+        nodes = {h.name: h for _, h in leg.joint_frames}
         for key, line in labels.leaders.items():  # a leader runs from the part to its label's anchor
             seg = np.asarray(line.points, float)[0]
-            np.testing.assert_allclose(seg[1], labels.handles[key].position, atol=1e-6)
+            T = vtf.SE3.identity()  # the leader's link as the scene shows it, relative to the leg's root
+            parts = line.name.split("/")
+            for i in range(2, len(parts)):
+                if "/".join(parts[:i]) in nodes:
+                    T = T @ _se3(nodes["/".join(parts[:i])])
+            # the label hangs under the root, where the leader ends
+            np.testing.assert_allclose(T @ seg[1], labels.handles[key].position, atol=1e-6)
             assert np.linalg.norm(seg[1] - seg[0]) > LEADER_MIN_M, (name, key)
     leaders = teach.scene.labels.leaders
     assert {"hip", "motor_pitch", "motor_ankle_a", "motor_ankle_b", "motor_length"} <= set(leaders)
