@@ -156,6 +156,7 @@ class Design:
         if problems:
             raise InvalidDesign(problems, source="changes")
         data = to_dict(self)
+        edited: dict[str, dict[str, Any]] = {}  # motors whose figures changed: their source no longer says them
         for key, value in changes.items():
             if "." not in key:
                 section = "geometry" if key in data["geometry"] else "masses"
@@ -169,6 +170,10 @@ class Design:
                     continue
                 section = "joints" if owner in data["joints"] else "motors"
                 data[section][owner][attr] = value
+                if section == "motors" and attr in _MOTOR_FIGURES and value != getattr(self.motors[owner], attr):
+                    edited.setdefault(owner, {})[attr] = value
+        for owner in edited:
+            _note_edit(data["motors"][owner], self.motors[owner])
         return from_dict(data, source="changes")
 
     def digest(self) -> str:
@@ -182,6 +187,23 @@ class Design:
     def __hash__(self) -> int:
         """The hash of the design's content (designs are cache keys)."""
         return hash(self.digest())
+
+
+_MOTOR_FIGURES = {"effort": "N·m", "velocity": "rad/s", "mass": "kg"}
+
+
+def _note_edit(table: dict[str, Any], before: Motor) -> None:
+    """A motor table whose figures were changed by hand: its ``source`` says so, and no stale figure.
+
+    The note it had described the figures before (e.g. "Unitree G1 hip pitch: 88 N·m, 32 rad/s"); it now
+    gives the figures the design has and names where they started from (the note up to its first colon).
+    A catalogue actuator is dropped: its figures are no longer the motor's.
+    """
+    figures = ", ".join(f"{k} {float(table[k]):g} {unit}" for k, unit in _MOTOR_FIGURES.items()
+                        if k in table and not (k == "mass" and float(table[k]) == 0.0))
+    origin = (before.actuator or before.source.split(":", 1)[0]).strip()
+    table["source"] = f"edited: {figures}" + (f" (started from {origin})" if origin else "")
+    table.pop("actuator", None)
 
 
 # ---------------------------------------------------------------------------

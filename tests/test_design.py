@@ -80,6 +80,18 @@ def test_with_values_changes_only_what_was_asked(design):
     assert d2.digest() != design.digest() and hash(d2) != hash(design)
 
 
+def test_a_motor_edited_by_hand_keeps_no_stale_source_note(design):
+    before = design.motors["leg_pitch_motor"]
+    assert "88 N·m" in before.source  # the shipped note states the shipped figures
+    d2 = design.with_values({"leg_pitch_motor.effort": 120})
+    src = d2.motors["leg_pitch_motor"].source
+    assert "88 N·m" not in src and "effort 120 N·m" in src and "velocity 32 rad/s" in src, src
+    assert "Unitree G1 hip pitch" in src  # where the figures started from
+    assert d2.motors["ankle_motor_a"].source == design.motors["ankle_motor_a"].source  # untouched motors keep theirs
+    assert design.with_values({"thigh_length": 0.3}).motors["leg_pitch_motor"].source == before.source
+    assert design.with_values({"leg_pitch_motor.effort": before.effort}).digest() == design.digest()  # no change
+
+
 def test_with_values_rejects_unknown_and_out_of_range(design):
     with pytest.raises(InvalidDesign, match="thigh_lenght: unknown key"):
         design.with_values({"thigh_lenght": 0.3})

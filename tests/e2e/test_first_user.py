@@ -201,3 +201,20 @@ def test_labels_stay_on_their_parts_in_every_frame_of_the_fast_replay(page, serv
     wait_session(server, page, lambda s: s["fast_replay"]["frames"] > 60, "the FAST swing replaying", 60)
     lag = page.evaluate("window.__lag")
     assert lag["frames"] > 5 and lag["max"] < 2.0, lag
+
+
+def test_an_exported_design_file_states_the_figures_typed_not_the_old_note(page, server, tmp_path):
+    import tomllib
+
+    page.get_by_role("tab", name="Design").click()
+    box = number_box(page, "leg_pitch_motor.effort [N·m]")
+    _type_keys(page, box, "120", "Enter")
+    wait_session(server, page, lambda s: s["design_values"]["leg_pitch_motor.effort"] == 120.0, "effort 120")
+    page.get_by_role("tab", name="Export").click()
+    with page.expect_download(timeout=20_000) as dl:
+        page.get_by_role("button", name="Download design file (.toml)").click()
+    path = tmp_path / "design.toml"
+    dl.value.save_as(path)
+    motor = tomllib.loads(path.read_text(encoding="utf-8"))["motors"]["leg_pitch_motor"]
+    assert motor["effort"] == 120.0
+    assert "88 N·m" not in motor["source"] and "effort 120 N·m" in motor["source"], motor["source"]
