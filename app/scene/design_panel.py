@@ -49,6 +49,7 @@ class DesignPanel:
     def __init__(self, s: Session):
         """Add the panel's controls to the current GUI container of ``s``."""
         self.s = s
+        self._own: str | None = None  # digest of the design this panel is setting (None: none)
         g = s.gui
         self._sync = False
         self.refusals = 0  #: refused changes so far (for tests)
@@ -131,6 +132,7 @@ class DesignPanel:
 
     def _set(self, new: Design) -> bool:
         """Show ``new``; should it have no pose to show, say so and keep the design (the session is unchanged)."""
+        self._own = new.digest()  # the design change this panel makes (another panel's gets its own message)
         try:
             self.s.set_design(new)
         except UnreachableTarget as exc:
@@ -226,7 +228,16 @@ class DesignPanel:
         self._ok("Default design.")
 
     def on_design(self, design: Design) -> None:
-        """Show the new design's values on the sliders (without re-applying them)."""
+        """Show the new design's values on the sliders (without re-applying them).
+
+        A design set elsewhere (a Study point loaded, the A/B tab) replaces this panel's last confirmation,
+        which spoke of the design before it.
+        """
+        if design.digest() != self._own:
+            self.message.content = (f"Design {design.digest()[:8]} set outside this panel (e.g. a Study point "
+                                    "loaded); the sliders show its values.")
+            self.f_details.visible = False
+        self._own = None
         self._sync = True
         try:
             for key, sl in self.sliders.items():

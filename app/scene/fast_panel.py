@@ -121,6 +121,12 @@ class FastPanel:
     def _on_finished(self, e: FastFinished) -> None:
         self._chart_results = dict(e.results)
         self._draw_charts()
+        if not self.play.value:  # the note said to run FAST first: it has run
+            main = e.results.get("DecARt")
+            self.replay_note.content = (
+                f"FAST done (run {e.run}): tick **Play the FAST swing on the leg** to replay DecARt's "
+                f"{main.fast_s:.3f} s swing." if main is not None and main.fast_s is not None
+                else f"FAST run {e.run} found no passing swing of DecARt to play.")
 
     def _draw_charts(self) -> None:
         """The three plots that explain the chosen leg's limit (torque, speed, foot velocity error)."""

@@ -26,7 +26,7 @@ from .theme import LESSON_STROKES, ROD_STROKES
 from .timeline import Timeline
 
 START_TEXT = (
-    "**Lesson: why the DecARt leg is telescopic** — seven short steps. Press **Next** to begin; each step "
+    "**Lesson: why the DecARt leg is telescopic** — seven short steps. Press **Start** to begin; each step "
     "moves the camera, highlights the parts it is about and plays an animation you can pause and scrub."
 )
 
@@ -91,6 +91,7 @@ class LessonPanel:
                 return
             self.clip = clip
             self._chart(clip if step.plot is not None else None)
+            self.chart_folder.visible = self.chart is not None  # no empty "Chart" folder
             if step.clip == "fast_both":
                 self.timeline.speed.value = "0.25×"  # type: ignore[misc]  # viser's setter
             self.timeline.load(clip, self._draw, caption=self._caption(step), repeats=3)

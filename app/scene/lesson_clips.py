@@ -99,7 +99,15 @@ def axis_tour(design: Design) -> ClipData:
     mid, amp = 0.5 * (r.lower + r.upper), 0.45 * (r.upper - r.lower)
     q[:, 3] = mid + amp * np.sin(4 * math.pi * t / 6.0)
     q[:, 5] = np.clip(q[:, 3] - q[:, 2], design.joints["ankle_pitch"].lower, design.joints["ankle_pitch"].upper)
-    return ClipData(name="axis_tour", t_s=t, q_decart=q, q_serial=None)
+    fk = forward_kinematics(design, q)
+    ankle = fk.ankle_m  # in the hip frame: its direction from the hip is the leg axis' (x forward, z up)
+    return ClipData(
+        name="axis_tour", t_s=t, q_decart=q, q_serial=None,
+        chart_title=("leg pitch and the ankle's direction from the hip [deg] vs time [s]: one line, the "
+                     "ankle stays on the leg axis"),
+        series=(Series("leg pitch (motor) [deg]", np.degrees(q[:, 2])),
+                Series("ankle direction from the hip [deg]", np.degrees(np.arctan2(-ankle[:, 0], -ankle[:, 2])))),
+    )
 
 
 def length_only(design: Design) -> ClipData:

@@ -17,7 +17,8 @@ Part = Literal[
     "ankle_motors", "rods", "serial_knee_path",
 ]
 Clip = Literal["serial_swing", "axis_tour", "length_only", "pitch_only", "twin_swing", "rods_sweep", "fast_both"]
-Plot = Literal["serial_speeds", "length_sweep", "pitch_swing", "twin_speeds", "rod_margins"]
+Plot = Literal["serial_speeds", "axis_follow", "length_sweep", "pitch_swing", "twin_speeds", "rod_margins",
+               "fast_speeds"]
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,7 @@ STEPS: tuple[Step, ...] = (
         serial=False,
         parts=("leg_axis", "pitch_motor"),
         clip="axis_tour",
-        plot=None,
+        plot="axis_follow",
         text=(
             "In **DecARt** the knee is geared and held by a parallel 4-bar, so the ankle always lies on one line: "
             "the **leg axis**, from the hip-pitch axis to the ankle (thin black line). However the leg is posed, "
@@ -161,7 +162,7 @@ STEPS: tuple[Step, ...] = (
         serial=True,
         parts=("pitch_motor",),
         clip="fast_both",
-        plot=None,
+        plot="fast_speeds",
         text=(
             "FAST, the fastest achievable swing time, runs the swing of step 5 as fast as each leg's motors "
             "allow. With the default motors both legs are limited by the **leg-pitch motor's torque**, so "

@@ -41,6 +41,11 @@ _SPEED_ROWS = (  # (label, DecARt joint, DecARt-S joint)
 )
 
 
+CAP_PROMPT = ("Pick a view: it is drawn at the ankle of DecARt and of DecARt-S (tick *Show DecARt-S beside*) "
+              "at the current pose.")
+CAP_PROMPT_SERIAL = "Pick a view: it is drawn at the ankle of DecARt and of DecARt-S (shown) at the current pose."
+
+
 class TeachPanel:
     """The Teach tab of one session."""
 
@@ -65,8 +70,7 @@ class TeachPanel:
             g.add_markdown(LEGEND)
         with g.add_folder("Capability", expand_by_default=False):
             self.cap_view = g.add_dropdown("Show", tuple(VIEW_LABELS[v] for v in VIEWS), initial_value="None")
-            self.cap_text = g.add_markdown("Pick a view: it is drawn at the ankle of DecARt and of DecARt-S "
-                                           "(tick *Show DecARt-S beside*) at the current pose.")
+            self.cap_text = g.add_markdown(CAP_PROMPT)
             self.cap_numbers = g.add_markdown("")
         with g.add_folder("Try one motor", expand_by_default=False):
             self.b_length = g.add_button("Move only the length motor")
@@ -76,9 +80,12 @@ class TeachPanel:
             self.tools = Timeline(s, "teach_motor")
             self.note = g.add_markdown("")
             self.speeds = g.add_markdown("")
-        for box, key in ((self.show_labels, "labels"), (self.show_axes, "joint_axes"), (self.show_knee, "knee"),
-                         (self.show_axis, "axis"), (self.show_serial, "serial")):
+        self._boxes = ((self.show_labels, "labels"), (self.show_axes, "joint_axes"), (self.show_knee, "knee"),
+                       (self.show_axis, "axis"), (self.show_serial, "serial"))
+        self._syncing = False
+        for box, key in self._boxes:
             box.on_update(functools.partial(self._toggle, box, key))
+        self.scene.on_display = self._show_display
         self.camera.on_click(lambda e: self._camera(str(e.target.value)))
         self.cap_view.on_update(lambda _: self._capability())
         self.cap_worker = LatestOnly(s, "teach-capability")
@@ -103,7 +110,21 @@ class TeachPanel:
     # -- scene options --------------------------------------------------------------------
     def _toggle(self, box: Any, key: str, _event: object) -> None:
         """A display checkbox changed: show or hide its part of the Teach scene."""
+        if self._syncing:
+            return
         self.scene.set_display(**{key: bool(box.value)})
+
+    def _show_display(self, disp: Any) -> None:
+        """The display changed (a checkbox or a lesson step): the checkboxes and the capability text follow it."""
+        self._syncing = True
+        try:
+            for box, key in self._boxes:
+                if bool(box.value) != bool(getattr(disp, key)):
+                    box.value = bool(getattr(disp, key))  # type: ignore[misc]  # viser's setter
+        finally:
+            self._syncing = False
+        if disp.capability == "none":
+            self.cap_text.content = CAP_PROMPT_SERIAL if disp.serial else CAP_PROMPT
 
     def _camera(self, label: str) -> None:
         preset: Preset = next(p for p in PRESETS if PRESET_LABELS[p] == label)

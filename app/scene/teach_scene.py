@@ -11,6 +11,7 @@ so inside an animation frame it joins that frame's atomic batch: nothing lags th
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,6 +72,8 @@ class TeachScene:
         self.capability = CapabilityView(s.scene)
         self.driven = False  #: an animation poses DecARt-S itself
         self.label_focus: tuple[str, ...] | None = None  #: the label keys a lesson step shows (None: all)
+        #: called with the display after every change (the Teach panel keeps its checkboxes in step with a lesson's)
+        self.on_display: Callable[[Display], None] | None = None
         self._build()
         s.events.subscribe(PoseChanged, lambda e: self.on_pose(e.update))
         s.events.subscribe(DesignChanged, lambda _: self._rebuild())
@@ -177,6 +180,8 @@ class TeachScene:
             self.capability.set_view(disp.capability, self.s.design)
             if self.s.last is not None:
                 self._capability(self.s.last.q)
+            if self.on_display is not None:
+                self.on_display(disp)
 
     def set_camera(self, preset: Preset) -> None:
         """Move this tab's camera to a preset and DecARt-S beside DecARt for that view."""

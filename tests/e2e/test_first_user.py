@@ -218,3 +218,44 @@ def test_an_exported_design_file_states_the_figures_typed_not_the_old_note(page,
     motor = tomllib.loads(path.read_text(encoding="utf-8"))["motors"]["leg_pitch_motor"]
     assert motor["effort"] == 120.0
     assert "88 N·m" not in motor["source"] and "effort 120 N·m" in motor["source"], motor["source"]
+
+
+def _checked(page, label: str) -> bool:
+    """Whether the viser checkbox labelled ``label`` is ticked."""
+    return page.evaluate("""(label) => {
+        const lab = [...document.querySelectorAll('label')].find((l) => l.innerText.trim().startsWith(label));
+        const box = lab && (document.getElementById(lab.htmlFor) ||
+                            lab.closest('div').querySelector('input[type=checkbox]'));
+        return box ? box.checked : null; }""", label)
+
+
+def test_the_lesson_and_the_controls_tell_the_same_story(page, server):
+    page.get_by_role("tab", name="Teach").click(timeout=120_000)
+    visible_text(page, "Lesson: why the DecARt leg is telescopic").wait_for(timeout=30_000)
+    header = page.locator("p").filter(has_text="Lesson: why the DecARt leg is telescopic").filter(visible=True).first
+    assert "Press Start" in header.inner_text(), header.inner_text()  # the button reads Start
+    page.get_by_role("button", name="Start").click()
+    for n in range(1, 8):
+        if n > 1:
+            page.get_by_role("button", name="Next").click()
+        visible_text(page, f"Step {n} of 7").wait_for(timeout=20_000)
+        wait_session(server, page, lambda s, n=n: s["teach"]["lesson_step"] == n, f"the server at step {n}")
+        s = session_of(server, page)
+        # the checkbox says whether DecARt-S is on screen
+        wait(lambda s=s: _checked(page, "Show DecARt-S beside") == s["teach"]["serial_shown"],
+             f"the DecARt-S checkbox at step {n}")
+        if n in (2, 7):  # every step's chart has lines (steps 2 and 7 showed an empty folder)
+            wait(lambda: page.locator(".uplot").filter(visible=True).count() >= 1, f"step {n}'s chart")
+    assert session_of(server, page)["teach"]["serial_shown"] and _checked(page, "Show DecARt-S beside")
+    prompt = page.locator("p").filter(has_text="Pick a view").first.text_content()
+    assert "tick" not in prompt, prompt  # DecARt-S is shown: nothing to tick
+
+
+def test_the_replay_note_follows_the_fast_run(page, server):
+    page.get_by_role("tab", name="FAST").click()
+    visible_text(page, "Run FAST, then play its swing").wait_for(timeout=10_000)
+    page.get_by_role("button", name="Run FAST").click()
+    visible_text(page, "FAST done").wait_for(timeout=120_000)
+    fast = session_of(server, page)["fast"]["DecARt"]["fast_s"]
+    wait(lambda: f"to replay DecARt's {fast:.3f} s swing" in page.locator("body").inner_text(), "the replay note")
+    assert not page.get_by_text("Run FAST, then play its swing").filter(visible=True).count()
