@@ -78,26 +78,54 @@ def _margins(m: tuple[float, float] | None) -> str:
     return "–" if m is None else f"{m[0]:.1f} / {m[1]:.1f}"
 
 
+def _delta(x: float | None, y: float | None, spec: str) -> str:
+    """``y - x`` with its sign, or '' when either is missing or they are equal."""
+    if x is None or y is None or not (math.isfinite(x) and math.isfinite(y)) or x == y:
+        return ""
+    return format(y - x, "+" + spec.lstrip("+"))
+
+
 def ab_table(a: DesignFigures, b: DesignFigures, fast_a: Mapping[LegName, FastResult | None],
              fast_b: Mapping[LegName, FastResult | None]) -> str:
-    """A markdown table: one row per figure, columns A and B (the difference shows in the values)."""
-    rows = [
-        ("design", a.digest[:8], b.digest[:8]),
+    """A markdown table: one row per figure, columns A, B and B − A (the change of every figure that changed)."""
+    rows: list[tuple[str, str, str, str]] = [
+        ("design", a.digest[:8], b.digest[:8], "" if a.digest == b.digest else "changed"),
     ]
     for leg in LEGS:
         ra, rb = fast_a.get(leg), fast_b.get(leg)
-        rows.append((f"FAST {leg} [s]", _f(None if ra is None else ra.fast_s, ".3f"),
-                     _f(None if rb is None else rb.fast_s, ".3f")))
-        rows.append((f"limit {leg}", limiting_text(ra) if ra else "…", limiting_text(rb) if rb else "…"))
+        fa, fb = (None if ra is None else ra.fast_s), (None if rb is None else rb.fast_s)
+        rows.append((f"FAST {leg} [s]", _f(fa, ".3f"), _f(fb, ".3f"), _delta(fa, fb, ".3f")))
+        la, lb = (limiting_text(ra) if ra else "…"), (limiting_text(rb) if rb else "…")
+        rows.append((f"limit {leg}", la, lb, "changed" if ra and rb and la != lb else ""))
+    ma, mb = a.rod_margin_deg, b.rod_margin_deg
     rows += [
-        ("reach [m]", f"{a.reach_m[0]:.3f}–{a.reach_m[1]:.3f}", f"{b.reach_m[0]:.3f}–{b.reach_m[1]:.3f}"),
-        ("rod margin, pairs / pushrods [°]", _margins(a.rod_margin_deg), _margins(b.rod_margin_deg)),
-        ("leg mass [kg]", f"{a.leg_mass_kg:.2f}", f"{b.leg_mass_kg:.2f}"),
+        ("reach [m]", f"{a.reach_m[0]:.3f}–{a.reach_m[1]:.3f}", f"{b.reach_m[0]:.3f}–{b.reach_m[1]:.3f}",
+         " / ".join(d for d in (_delta(a.reach_m[0], b.reach_m[0], ".3f"), _delta(a.reach_m[1], b.reach_m[1], ".3f"))
+                    if d) if a.reach_m != b.reach_m else ""),
+        ("rod margin, pairs / pushrods [°]", _margins(ma), _margins(mb),
+         "" if ma is None or mb is None or ma == mb else
+         f"{_delta(ma[0], mb[0], '.1f') or '0'} / {_delta(ma[1], mb[1], '.1f') or '0'}"),
+        ("leg mass [kg]", f"{a.leg_mass_kg:.2f}", f"{b.leg_mass_kg:.2f}", _delta(a.leg_mass_kg, b.leg_mass_kg, ".2f")),
     ]
     for m in MOTORS:
         short = m.removesuffix("_motor").replace("_", " ")
-        rows.append((f"{short} [N·m, rad/s]", f"{a.motors[m][0]:g}, {a.motors[m][1]:g}",
-                     f"{b.motors[m][0]:g}, {b.motors[m][1]:g}"))
-    lines = ["| | A (pinned) | B (now) |", "|---|---|---|"]
-    lines += [f"| {k} | {x} | {y} |" for k, x, y in rows]
+        (ea, va), (eb, vb) = a.motors[m], b.motors[m]
+        d = ", ".join(x for x in (_delta(ea, eb, "g"), _delta(va, vb, "g")) if x)
+        rows.append((f"{short} [N·m, rad/s]", f"{ea:g}, {va:g}", f"{eb:g}, {vb:g}", d))
+    lines = ["| | A (pinned) | B (now) | B − A |", "|---|---|---|---|"]
+    lines += [f"| {k} | {x} | {y} | {z} |" for k, x, y, z in rows]
     return "\n".join(lines)
+
+
+def changed_keys(a: Design, b: Design) -> str:
+    """Markdown: every design key whose value differs between A and B, as ``key: A → B (B − A)``."""
+    va, vb = a.values(), b.values()
+    keys = [k for k in sorted(set(va) | set(vb)) if va.get(k) != vb.get(k)]
+    if not keys:
+        return "**Changed keys**: none (B is A)."
+    items = []
+    for k in keys:
+        x, y = va.get(k), vb.get(k)
+        items.append(f"{k}: {_f(x, 'g')} → {_f(y, 'g')}" + (f" ({_delta(x, y, 'g')})" if x is not None and y is not None
+                                                           else ""))
+    return f"**Changed keys** ({len(keys)}): " + "; ".join(items) + "."

@@ -19,7 +19,7 @@ from decart_kin.fast import FastResult
 
 from ..files import FileKind, model_file
 from ..jobs import FastJobResult, fast_job
-from .compare import DesignFigures, ab_table, figures
+from .compare import DesignFigures, ab_table, changed_keys, figures
 from .downloads import send_download
 from .events import LEGS, DesignChanged, FastFinished, LegName, PoseChanged, SessionClosed
 from .leg import LegView
@@ -48,6 +48,9 @@ class ComparePanel:
         self.b_pin = g.add_button("Pin as A")
         self.show_ghost = g.add_checkbox("Show the ghost of A", True)
         self.table = g.add_markdown("Nothing pinned yet.")
+        self.changes = g.add_markdown("")
+        #: why the ghost is not where B's sole is ('' when it is)
+        self.ghost_note = g.add_markdown("")
         self.b_a_design = g.add_button("Download A: design file (.toml)", disabled=True)
         self.b_a_urdf = g.add_button("Download A: URDF (DecARt)", disabled=True)
         self.message = g.add_markdown("")
@@ -114,6 +117,7 @@ class ComparePanel:
         b = self.s.design
         self.table.content = ab_table(self._fig(self.a), self._fig(b), self.fast.get(self.a.digest(), {}),
                                       self.fast.get(b.digest(), {}))
+        self.changes.content = changed_keys(self.a, b)
 
     def _ghost_visibility(self) -> None:
         if self.ghost is not None:
@@ -123,10 +127,16 @@ class ComparePanel:
         """A's leg with its sole at B's sole pose (A's own closed-form IK); out of A's reach it stays."""
         if self.ghost is None or self.a is None:
             return
+        r = u.reached
         try:
-            q = u.reached.solve(self.a)
-        except UnreachableTarget:
+            q = r.solve(self.a)
+        except UnreachableTarget as exc:
+            self.ghost_note.content = (
+                f"**The ghost of A stays at its last pose:** A cannot put its sole where B's is "
+                f"(x {r.x:+.3f} m, y {r.y:+.3f} m, height {r.height:.3f} m): {exc}.")
             return
+        if self.ghost_note.content:
+            self.ghost_note.content = ""
         self.ghost.set_joints(dict(zip(ACTUATED_JOINTS, q, strict=True)))
 
     def files(self, kind: FileKind) -> tuple[str, bytes]:

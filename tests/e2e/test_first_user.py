@@ -259,3 +259,27 @@ def test_the_replay_note_follows_the_fast_run(page, server):
     fast = session_of(server, page)["fast"]["DecARt"]["fast_s"]
     wait(lambda: f"to replay DecARt's {fast:.3f} s swing" in page.locator("body").inner_text(), "the replay note")
     assert not page.get_by_text("Run FAST, then play its swing").filter(visible=True).count()
+
+
+def test_the_ab_ghost_says_why_it_misses_and_every_change_is_listed(page, server):
+    page.get_by_role("tab", name="A/B").click()
+    page.get_by_role("button", name="Pin as A").click()
+    visible_text(page, "Pinned A = design").wait_for(timeout=20_000)
+    page.get_by_role("tab", name="Design").click()
+    _type_keys(page, number_box(page, "thigh_length [m]"), "0.45", "Enter")
+    wait_session(server, page, lambda s: s["design_values"]["thigh_length"] == 0.45, "thigh 0.45")
+    page.get_by_role("tab", name="Pose").click()
+    _type_keys(page, number_box(page, "height [m]"), "0.85", "Enter")  # B reaches it, A (0.72 m at most) not
+    s = wait_session(server, page, lambda s: abs(s["reached"]["height"] - 0.85) < 1e-6, "B's sole at 0.85 m")
+    assert s["reachable"]
+    page.get_by_role("tab", name="A/B").click()
+    visible_text(page, "The ghost of A stays at its last pose").wait_for(timeout=20_000)
+    note = page.locator("p").filter(has_text="The ghost of A stays").filter(visible=True).first.inner_text()
+    assert "height 0.850 m" in note and "A cannot put its sole where B's is" in note, note
+    visible_text(page, "thigh_length: 0.29 → 0.45 (+0.16)").wait_for(timeout=10_000)
+    assert "B − A" in page.locator("table").filter(has_text="A (pinned)").first.inner_text()
+    # back within A's reach, the note goes
+    page.get_by_role("tab", name="Pose").click()
+    _type_keys(page, number_box(page, "height [m]"), "0.6", "Enter")
+    page.get_by_role("tab", name="A/B").click()
+    wait(lambda: not page.get_by_text("The ghost of A stays").filter(visible=True).count(), "the note gone")
