@@ -12,6 +12,7 @@ own folder; "Set any key" accepts any key.
 from __future__ import annotations
 
 import functools
+import math
 import threading
 from typing import Any
 
@@ -41,6 +42,47 @@ def slider_step(key: str) -> float:
     """The slider step of a key: fine enough to reach every value a designer types (mm, g, 0.1 N·m, 0.01 rad)."""
     unit = FIELD_MAP[key].unit
     return {"m": 0.001, "kg": 0.001, "N·m": 0.1, "rad/s": 0.1, "rad": 0.001}.get(unit, 0.001)
+
+
+#: Units whose keys span decades (0.001–100 kg, 0.1–5000 N·m): their sliders cover a designer's range about the
+#: default, ``DESIGNER_FACTOR`` below and above it; the number box still takes every valid value.
+DESIGNER_UNITS = ("kg", "N·m", "rad/s")
+DESIGNER_FACTOR = 5.0
+
+
+#: The part of the valid range the design rules accept, for the default design, of the main sliders whose ends
+#: are always refused (knee_link_length = 0, thigh_length = 0.05 m): found by bisecting ``Design.with_values``
+#: (~0.3 s a call, too slow for a page), kept here and checked against the rules by
+#: ``tests/scene/test_design_inputs.py``.
+ACCEPTED_RANGE = {
+    "thigh_length": (0.124, 1.0),
+    "knee_link_length": (0.034, 0.441),
+    "leg_length.lower": (-1.55, -0.001),
+}
+
+
+def slider_range(key: str) -> tuple[float, float, str]:
+    """(lowest, highest, note) of ``key``'s slider, the note saying what lies beyond its ends.
+
+    Keys in :data:`DESIGNER_UNITS` span ``default / DESIGNER_FACTOR`` to ``default × DESIGNER_FACTOR`` (within
+    the valid range; a linear slider over the whole range put every default at its far left). Keys of
+    :data:`ACCEPTED_RANGE` span the part the design rules accept; the others their valid range.
+    """
+    spec = FIELD_MAP[key]
+    step, v, unit = slider_step(key), default_design().get(key), spec.unit
+    if unit in DESIGNER_UNITS:
+        lo = max(spec.lower, v / DESIGNER_FACTOR) if v > 0 else spec.lower
+        hi = min(spec.upper, v * DESIGNER_FACTOR) if v > 0 else min(spec.upper, 10.0)
+        lo, hi = math.floor(lo / step) * step, math.ceil(hi / step) * step
+        return (round(max(lo, spec.lower), 6), round(min(hi, spec.upper), 6),
+                f"Slider: a designer's range about the default {v:g} {unit}; the box takes any value in "
+                f"[{spec.lower:g}, {spec.upper:g}] {unit}.")
+    if key not in ACCEPTED_RANGE:
+        return spec.lower, spec.upper, f"Valid range [{spec.lower:g}, {spec.upper:g}] {unit}."
+    lo, hi = ACCEPTED_RANGE[key]
+    refused = [f"below {lo:g}" if lo > spec.lower else "", f"above {hi:g}" if hi < spec.upper else ""]
+    return (lo, hi, f"Valid range [{spec.lower:g}, {spec.upper:g}] {unit}; "
+                    f"{' and '.join(r for r in refused if r)} {unit} the design rules refuse (default design).")
 
 
 class DesignPanel:
@@ -84,8 +126,14 @@ class DesignPanel:
 
     def _add_slider(self, key: str) -> None:
         spec = FIELD_MAP[key]
-        sl = self.s.gui.add_slider(f"{key} [{spec.unit}]", spec.lower, spec.upper, slider_step(key),
-                                   self.s.design.get(key), hint=spec.doc)
+        if key in MAIN_KEYS:
+            lo, hi, note = slider_range(key)
+        else:
+            lo, hi, note = spec.lower, spec.upper, f"Valid range [{spec.lower:g}, {spec.upper:g}] {spec.unit}."
+        v = self.s.design.get(key)
+        lo, hi = min(lo, v), max(hi, v)
+        sl = self.s.gui.add_slider(f"{key} [{spec.unit}]", lo, hi, slider_step(key), v,
+                                   hint=f"{spec.doc}. {note}", marks=((lo, f"{lo:g}"), (hi, f"{hi:g}")))
         sl.on_update(functools.partial(self._on_slider_event, key))
         self.sliders[key] = sl
 
@@ -241,6 +289,9 @@ class DesignPanel:
         self._sync = True
         try:
             for key, sl in self.sliders.items():
-                sl.value = design.get(key)  # type: ignore[misc]  # viser's setter
+                v = design.get(key)
+                if not sl.min <= v <= sl.max:  # a typed value beyond the slider's range: the slider reaches it
+                    sl.min, sl.max = min(sl.min, v), max(sl.max, v)
+                sl.value = v  # type: ignore[misc]  # viser's setter
         finally:
             self._sync = False

@@ -46,8 +46,13 @@
   document.addEventListener("pointerdown", (e) => {
     if (dirty && e.target !== dirty) commit(dirty);
   }, true);
+  // Leaving a box sends what was typed and nothing else: the box's own blur handler would clamp the value to
+  // its slider's ends and send that too (a slider spans a designer's range; the box takes any valid value,
+  // which the server checks and answers).
   document.addEventListener("focusout", (e) => {
-    if (isNumberBox(e.target)) commit(e.target);
+    if (!isNumberBox(e.target)) return;
+    commit(e.target);
+    e.stopImmediatePropagation();
   }, true);
   window.__decartCommitInputs = true;
 })();

@@ -283,3 +283,21 @@ def test_the_ab_ghost_says_why_it_misses_and_every_change_is_listed(page, server
     _type_keys(page, number_box(page, "height [m]"), "0.6", "Enter")
     page.get_by_role("tab", name="A/B").click()
     wait(lambda: not page.get_by_text("The ghost of A stays").filter(visible=True).count(), "the note gone")
+
+
+def test_design_sliders_span_a_designers_range_and_the_box_takes_any_valid_value(page, server):
+    from .helpers import slider_thumb
+
+    page.get_by_role("tab", name="Design").click()
+    knee = slider_thumb(page, "knee_link_length [m]")
+    assert float(knee.get_attribute("aria-valuemin")) > 0.0  # 0 is always refused: not on the slider
+    effort = slider_thumb(page, "leg_pitch_motor.effort [N·m]")
+    lo, hi, now = (float(effort.get_attribute(a)) for a in ("aria-valuemin", "aria-valuemax", "aria-valuenow"))
+    assert now == 88.0 and 0.1 < (now - lo) / (hi - lo) < 0.5, (lo, hi)  # the default on the track, not at its end
+    # a valid value beyond the slider's end is taken as typed, not clamped to the end on leaving the box
+    _type_keys(page, number_box(page, "leg_pitch_motor.effort [N·m]"), "1500", "Tab")
+    s = wait_session(server, page, lambda s: s["design_values"]["leg_pitch_motor.effort"] != 88.0, "the effort")
+    time.sleep(1.0)
+    s = session_of(server, page)
+    assert s["design_values"]["leg_pitch_motor.effort"] == 1500.0
+    wait(lambda: float(effort.get_attribute("aria-valuemax")) >= 1500.0, "the slider reaching 1500")

@@ -9,10 +9,27 @@ from decart_kin.design import FIELD_MAP
 from decart_kin.errors import InvalidDesign
 
 
-def test_every_design_slider_spans_its_keys_valid_range(tab):
+def test_every_design_slider_spans_a_range_a_designer_uses_with_no_refused_end(tab, design):
+    """Masses and motor figures: default/5 to default×5 (the default mid-track, not at the far left of 0.1–5000);
+    lengths: the part of the valid range the rules accept (each end accepted, one step beyond refused)."""
+    from app.scene.design_panel import ACCEPTED_RANGE, DESIGNER_UNITS, MAIN_KEYS, slider_step
+
     for key, sl in tab.panels.design.sliders.items():
-        spec = FIELD_MAP[key]
-        assert (sl.min, sl.max) == (spec.lower, spec.upper), key
+        spec, v = FIELD_MAP[key], design.get(key)
+        assert spec.lower <= sl.min <= v <= sl.max <= spec.upper, key
+        if key not in MAIN_KEYS:  # the advanced rod keys keep their valid range
+            assert (sl.min, sl.max) == (spec.lower, spec.upper), key
+            continue
+        if spec.unit in DESIGNER_UNITS:
+            assert 0.1 < (v - sl.min) / (sl.max - sl.min) < 0.5, key  # the default is on the track, not at an end
+        for end, beyond in ((sl.min, sl.min - slider_step(key)), (sl.max, sl.max + slider_step(key))):
+            design.with_values({key: end})  # an end of the slider is accepted
+            if key in ACCEPTED_RANGE and spec.lower <= beyond <= spec.upper and (end, beyond) != (spec.lower,) * 2:
+                if (end == sl.min and end > spec.lower) or (end == sl.max and end < spec.upper):
+                    with pytest.raises(InvalidDesign):  # ... and a step beyond a narrowed end is refused
+                        design.with_values({key: beyond})
+        assert "range" in sl.hint, key  # the hint names the valid range
+    assert {"thigh_length", "knee_link_length"} <= set(ACCEPTED_RANGE)
     assert any(k.startswith("rods.") for k in tab.panels.design.sliders)  # the rod keys are editable too
 
 
