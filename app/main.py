@@ -8,9 +8,11 @@ checks (:mod:`app.security`). Run with a single uvicorn worker: the scene lives 
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from contextlib import asynccontextmanager
 from pathlib import Path
+from typing import Any
 
 from fastapi import FastAPI
 from fastapi.responses import FileResponse
@@ -22,6 +24,7 @@ from . import docs_offline
 from .api import router
 from .api.errors import ERROR_RESPONSES, SafeJSONResponse
 from .api.errors import install as install_errors
+from .client_page import client_html
 from .limits import MAX_BODY_BYTES, BodyLimit
 from .security import AccessGuard, AccessPolicy
 from .state import ExplorerState
@@ -29,6 +32,32 @@ from .viser_port import candidate_ports
 from .viser_relay import router as viser_router
 
 STATIC_DIR = Path(__file__).resolve().parent / "static"
+
+
+#: A reST role of a docstring (``:mod:`app.jobs```, ``:class:`~x.Y```): /docs renders descriptions as markdown.
+_REST_ROLE = re.compile(r":(?:mod|func|class|meth|attr|data|file|obj|exc|ref):`~?([^`]*)`")
+
+
+def _plain(node: Any) -> Any:
+    """The OpenAPI document with every description and summary's reST roles as plain code spans."""
+    if isinstance(node, dict):
+        return {k: (_REST_ROLE.sub(r"`\1`", v) if k in ("description", "summary") and isinstance(v, str)
+                    else _plain(v)) for k, v in node.items()}
+    if isinstance(node, list):
+        return [_plain(v) for v in node]
+    return node
+
+
+def _plain_docs(app: FastAPI) -> None:
+    """Serve the OpenAPI document (and so /docs) without reST roles (``:mod:`app.viser_port``` showed literally)."""
+    build = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            app.openapi_schema = _plain(build())
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
 
 
 def create_app(
@@ -60,6 +89,7 @@ def create_app(
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
+        client_html()  # read viser's client page now: served from memory, it survives a reinstall of viser
         explorer = None
         if scene:
             from .scene.server import ExplorerScene
@@ -93,6 +123,7 @@ def create_app(
     app.include_router(router, responses=ERROR_RESPONSES)
     app.include_router(viser_router)
     docs_offline.install(app, app.title)
+    _plain_docs(app)
     app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
 
     @app.get("/", include_in_schema=False)

@@ -311,3 +311,32 @@ def test_scene_lists_no_tabs_without_viser(client):
 def test_no_garbage_gives_a_server_error(client, method, path, payload):
     r = client.request(method, path, content=payload, headers={"content-type": "application/json"})
     assert 400 <= r.status_code < 500 or r.status_code in (200, 202), (r.status_code, r.text)
+
+
+def test_the_api_docs_carry_no_rest_roles(client):
+    """/docs renders descriptions as markdown: ``:mod:`app.viser_port``` showed literally."""
+    text = client.get("/openapi.json").text
+    assert "app.viser_port" in text  # the description is there ...
+    for role in (":mod:`", ":class:`", ":func:`", ":meth:`"):
+        assert role not in text, role  # ... as a code span
+
+
+def test_the_client_page_is_served_from_memory_after_viser_is_reinstalled(tmp_path, monkeypatch):
+    """Reinstalling the package while a server runs left the page failing ("internal error (RuntimeError)")."""
+    from fastapi.testclient import TestClient
+
+    from app import client_page
+    from app.main import create_app
+
+    page = tmp_path / "index.html"
+    page.write_text("<html><head></head><body>viser</body></html>", encoding="utf-8")
+    monkeypatch.setattr(client_page, "CLIENT_INDEX", page)
+    client_page.client_html.cache_clear()
+    try:
+        with TestClient(create_app(scene=False), base_url="http://127.0.0.1") as c:
+            assert c.get("/api/health").status_code == 200
+            page.unlink()  # a reinstall removes and rewrites viser's files
+            html = client_page.client_html()  # what /viser/ serves (that route needs the 3D scene running)
+            assert "commit_inputs.js" in html and "viser" in html
+    finally:
+        client_page.client_html.cache_clear()

@@ -33,6 +33,7 @@ from .target import PoseSource, PoseUpdate, Target, standing_pose
 from .theme import UNREACHABLE_RED
 from .urdf_scene import decart_urdf
 
+GROUND_SIZE_M = 8.0  #: the ground grid's side [m]: past the view of every camera preset, whatever the design
 TEXT_HZ = 20.0  #: rate of the deferred text and read-out updates [Hz]
 
 
@@ -282,8 +283,8 @@ class Session:
         """The ground grid just below the stretched sole (re-added when the design changes the leg length)."""
         self.scene.add_grid(
             "/ground",
-            width=2.0,
-            height=2.0,
+            width=GROUND_SIZE_M,
+            height=GROUND_SIZE_M,
             cell_size=0.1,
             section_size=0.5,
             position=(0.0, 0.0, -self._ground_depth()),

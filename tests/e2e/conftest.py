@@ -66,7 +66,7 @@ def browser(playwright: Any, tmp_path_factory: pytest.TempPathFactory) -> Iterat
     """One persistent headless chromium context (Debian's chromium, never a downloaded one)."""
     ctx = playwright.chromium.launch_persistent_context(
         str(tmp_path_factory.mktemp("chromium")), executable_path=CHROMIUM, headless=True, args=ARGS,
-        viewport={"width": 1280, "height": 800}, accept_downloads=True,
+        viewport={"width": 1280, "height": 720}, accept_downloads=True,  # the screenshots in docs/ are 1280x720
     )
     try:
         yield ctx

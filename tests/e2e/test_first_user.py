@@ -301,3 +301,14 @@ def test_design_sliders_span_a_designers_range_and_the_box_takes_any_valid_value
     s = session_of(server, page)
     assert s["design_values"]["leg_pitch_motor.effort"] == 1500.0
     wait(lambda: float(effort.get_attribute("aria-valuemax")) >= 1500.0, "the slider reaching 1500")
+
+
+def test_the_api_docs_page_shows_no_rest_roles(browser, server):
+    pg = browser.new_page()
+    try:
+        pg.goto(server["base"] + "/docs")
+        pg.get_by_text("/api/health").first.click(timeout=30_000)  # open the operation: its description shows
+        visible_text(pg, "app.viser_port").wait_for(timeout=20_000)
+        assert ":mod:" not in pg.locator("body").inner_text()
+    finally:
+        pg.close()

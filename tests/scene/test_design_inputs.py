@@ -10,8 +10,10 @@ from decart_kin.errors import InvalidDesign
 
 
 def test_every_design_slider_spans_a_range_a_designer_uses_with_no_refused_end(tab, design):
-    """Masses and motor figures: default/5 to default×5 (the default mid-track, not at the far left of 0.1–5000);
-    lengths: the part of the valid range the rules accept (each end accepted, one step beyond refused)."""
+    """Masses and motor figures span default/5 to default×5; lengths the part of the valid range the rules accept.
+
+    The default sits on the track, not at the far left of 0.1–5000; each end is accepted, one step beyond refused.
+    """
     from app.scene.design_panel import ACCEPTED_RANGE, DESIGNER_UNITS, MAIN_KEYS, slider_step
 
     for key, sl in tab.panels.design.sliders.items():
