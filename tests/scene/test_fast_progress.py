@@ -21,7 +21,7 @@ def test_a_run_reports_each_trial_as_it_goes(tab, wait_for):
     during = [e.progress for e in seen if not isinstance(e, FastFinished)]
     assert any(0.0 < p < 1.0 for p in during), f"the bar never moved between 0 and 1: {during}"
     s.flush()
-    assert "trials:" in fast.trial_log.content and "✓" in fast.trial_log.content
+    assert "trials (" in fast.trial_log.content and "✓" in fast.trial_log.content  # every trial, once done
 
 
 def test_the_limit_chart_draws_pass_and_fail_differently_for_both_legs(tab, wait_for):

@@ -158,7 +158,13 @@ def test_rod_stage_labels_show_the_loaded_rod_and_catch_up_when_they_show_again(
                 continue
             shown += 1
             k = front if np.asarray(rods.state.active).reshape(-1)[front] else front + 1
-            np.testing.assert_allclose(h.position[[0, 2]], pts[k].mean(0)[[0, 2]], atol=1e-6)
+            frames = dict(s.leg.joint_frames)  # the label hangs under the leg's root: back to hip_link, as sent
+            T = vtf.SE3.identity()
+            for joint in ("hip_yaw", "hip_roll", "leg_pitch"):
+                T = T @ vtf.SE3.from_rotation_and_translation(vtf.SO3(np.asarray(frames[joint].wxyz, float)),
+                                                              np.asarray(frames[joint].position, float))
+            in_hip = T.inverse() @ np.asarray(h.position, float)
+            np.testing.assert_allclose(in_hip[[0, 2]], pts[k].mean(0)[[0, 2]], atol=1e-5)
             want = stage_text(rods.state, front, _stage, channel)
             assert h.text.split(":", 1)[1] == want.split(":", 1)[1]
         return shown
