@@ -35,6 +35,7 @@ from .theme import UNREACHABLE_RED
 from .views.leg import LegView
 from .views.urdf_scene import decart_urdf
 
+GROUND_SIZE_M = 8.0  #: the ground grid's side [m]: past the view of every camera preset, whatever the design
 TEXT_HZ = 20.0  #: rate of the deferred text and read-out updates [Hz]
 
 
@@ -268,8 +269,8 @@ class Session:
         """The ground grid just below the stretched sole (re-added when the design changes the leg length)."""
         self.scene.add_grid(
             "/ground",
-            width=2.0,
-            height=2.0,
+            width=GROUND_SIZE_M,
+            height=GROUND_SIZE_M,
             cell_size=0.1,
             section_size=0.5,
             position=(0.0, 0.0, -self._ground_depth()),

@@ -11,6 +11,7 @@ so inside an animation frame it joins that frame's atomic batch: nothing lags th
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,6 +72,8 @@ class TeachScene:
         self.capability = CapabilityView(s.scene)
         self.driven = False  #: an animation poses DecARt-S itself
         self.label_focus: tuple[str, ...] | None = None  #: the label keys a lesson step shows (None: all)
+        #: called with the display after every change (the Teach panel keeps its checkboxes in step with a lesson's)
+        self.on_display: Callable[[Display], None] | None = None
         self._build()
         s.events.subscribe(PoseChanged, lambda e: self.on_pose(e.update))
         s.events.subscribe(DesignChanged, lambda _: self._rebuild())
@@ -106,6 +109,7 @@ class TeachScene:
         """Redraw every overlay from this pose."""
         self.axis.on_pose(u.q)
         self.knee.on_pose(u.q)
+        self.labels.follow()
         if self.serial.shown and not (self.driven and u.source in DRIVEN_SOURCES):
             self.serial.follow(u)
         self._capability(u.q)
@@ -127,6 +131,7 @@ class TeachScene:
         return self.display.capability, self.s.design, self.capability.poses()
 
     def _on_frame(self, e: AnimationFrame) -> None:
+        print('FRAME', e.owner, e.serial_joints is not None, flush=True)
         if e.serial_joints is not None:
             self.driven = True
             self.serial.set_joints(e.serial_joints)
@@ -175,6 +180,8 @@ class TeachScene:
             self.capability.set_view(disp.capability, self.s.design)
             if self.s.last is not None:
                 self._capability(self.s.last.q)
+            if self.on_display is not None:
+                self.on_display(disp)
 
     def set_camera(self, preset: Preset) -> None:
         """Move this tab's camera to a preset and DecARt-S beside DecARt for that view."""
