@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 
 import numpy as np
@@ -44,6 +45,28 @@ def test_openapi_and_landing_page_are_served(client):
     page = client.get("/")
     assert page.status_code == 200 and "/docs" in page.text and "/api/urdf" in page.text
     assert client.get("/static/index.html").status_code == 200
+
+
+def _texts(node, key=None):
+    """Every description and summary string of an OpenAPI document."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _texts(v, k)
+    elif isinstance(node, list):
+        for v in node:
+            yield from _texts(v)
+    elif isinstance(node, str) and key in ("description", "summary"):
+        yield node
+
+
+def test_docs_descriptions_are_markdown_without_rest_roles(client):
+    """``/docs`` renders descriptions as markdown: ``:mod:`app.viser_port``` showed literally (issue 25 item 9)."""
+    texts = list(_texts(client.get("/openapi.json").json()))
+    assert len(texts) > 20
+    roles = [t for t in texts if re.search(r":(py:)?(mod|func|class|meth|data|attr|exc|obj|file|const):`", t)]
+    assert roles == []
+    health = client.get("/openapi.json").json()["paths"]["/api/health"]["get"]["description"]
+    assert "(`app.viser_port`)" in health  # the role's target stays, as markdown code
 
 
 # IK / FK --------------------------------------------------------------------------------------------
