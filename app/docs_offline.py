@@ -19,7 +19,8 @@ import fastapi_offline
 from fastapi import FastAPI
 from fastapi.openapi.docs import get_redoc_html, get_swagger_ui_html
 from fastapi.responses import HTMLResponse
-from fastapi.staticfiles import StaticFiles
+
+from .memory_files import memory_router
 
 #: Swagger UI's and ReDoc's dist files (swagger-ui-bundle.js, swagger-ui.css, redoc.standalone.js).
 ASSETS_DIR = Path(fastapi_offline.__file__).resolve().parent / "static"
@@ -46,7 +47,7 @@ def _markdown_descriptions(node: Any) -> Any:
 
 def install(app: FastAPI, title: str) -> None:
     """Serve ``/docs`` (Swagger UI) and ``/redoc`` from local files; create the app with ``docs_url=None``."""
-    app.mount(ASSETS_URL, StaticFiles(directory=ASSETS_DIR), name="docs-assets")
+    app.include_router(memory_router(ASSETS_URL, ASSETS_DIR))  # from memory, as the app's own files
     openapi_url = app.openapi_url or "/openapi.json"
     fastapi_openapi = app.openapi
 

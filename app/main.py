@@ -13,8 +13,7 @@ from contextlib import asynccontextmanager
 from pathlib import Path
 
 from fastapi import FastAPI
-from fastapi.responses import FileResponse
-from fastapi.staticfiles import StaticFiles
+from fastapi.responses import HTMLResponse
 
 import decart_kin
 
@@ -22,7 +21,9 @@ from . import docs_offline
 from .api import router
 from .api.errors import ERROR_RESPONSES, SafeJSONResponse
 from .api.errors import install as install_errors
+from .client_page import client_html
 from .limits import MAX_BODY_BYTES, BodyLimit
+from .memory_files import memory_router, read_directory
 from .security import AccessGuard, AccessPolicy
 from .state import ExplorerState
 from .viser_port import candidate_ports
@@ -93,10 +94,15 @@ def create_app(
     app.include_router(router, responses=ERROR_RESPONSES)
     app.include_router(viser_router)
     docs_offline.install(app, app.title)
-    app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
+    # Served from memory (:mod:`app.memory_files`): reinstalling the package under a running server
+    # (the README's test command) must not break the page.
+    app.include_router(memory_router("/static", STATIC_DIR))
+    landing = read_directory(STATIC_DIR)["index.html"][0]
+    if scene:
+        client_html()  # viser's client page with the explorer's script, held from now on
 
     @app.get("/", include_in_schema=False)
-    def index() -> FileResponse:
-        return FileResponse(STATIC_DIR / "index.html", media_type="text/html")
+    def index() -> HTMLResponse:
+        return HTMLResponse(landing)
 
     return app

@@ -69,6 +69,42 @@ def test_docs_descriptions_are_markdown_without_rest_roles(client):
     assert "(`app.viser_port`)" in health  # the role's target stays, as markdown code
 
 
+def test_page_and_assets_survive_the_package_being_replaced_under_the_server(tmp_path, monkeypatch):
+    """The page and its assets are served after their files are gone (issue 25 item 9).
+
+    Reinstalling the package (the README's test command) while a server ran made the page fail with
+    "internal error (RuntimeError)" until restart: the files are now read when the app is made.
+    """
+    import shutil
+
+    from app import client_page, docs_offline, main
+
+    static, assets, viser_dir = tmp_path / "static", tmp_path / "assets", tmp_path / "viser"
+    shutil.copytree(main.STATIC_DIR, static)
+    shutil.copytree(docs_offline.ASSETS_DIR, assets)
+    viser_dir.mkdir()
+    shutil.copy(client_page.CLIENT_INDEX, viser_dir / "index.html")
+    monkeypatch.setattr(main, "STATIC_DIR", static)
+    monkeypatch.setattr(docs_offline, "ASSETS_DIR", assets)
+    monkeypatch.setattr(client_page, "CLIENT_INDEX", viser_dir / "index.html")
+    client_page.client_html.cache_clear()
+    try:
+        app = create_app(scene=True)  # the lifespan (which starts viser) is not entered without the with block
+        app.state.explorer.viser_port = 1  # as though viser ran: the page route answers
+        c = TestClient(app, base_url="http://127.0.0.1")
+        before = {u: c.get(u) for u in ("/", "/static/commit_inputs.js", "/static/explorer.css", "/viser/",
+                                         "/docs-assets/swagger-ui-bundle.js", "/docs-assets/swagger-ui.css")}
+        shutil.rmtree(static), shutil.rmtree(assets), shutil.rmtree(viser_dir)  # pip removes the old files
+        for url, first in before.items():
+            r = c.get(url)
+            assert r.status_code == 200, (url, r.text[:200])
+            assert r.content == first.content and len(r.content) > 400, url
+        assert "commit_inputs.js" in c.get("/viser/").text
+        assert c.get("/static/no-such.js").status_code == 404
+    finally:
+        client_page.client_html.cache_clear()
+
+
 # IK / FK --------------------------------------------------------------------------------------------
 
 
