@@ -11,6 +11,8 @@ websocket handshake (the 3D scene's websocket is relayed through this app, see :
 - Bound beyond loopback, every request needs the token: ``Authorization: Bearer <token>``, the
   ``X-Decart-Token`` header, a ``?token=`` query parameter (the printed address has it; the page then keeps
   it in an HttpOnly, SameSite=Strict cookie) or that cookie. Otherwise 401. Loopback use needs no set-up.
+  A browser opening a page with ``?token=`` is sent to the same address without it (303, the cookie set),
+  so the token does not stay in the address bar.
 """
 
 from __future__ import annotations
@@ -22,8 +24,9 @@ import socket
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from http.cookies import SimpleCookie
-from urllib.parse import parse_qs, urlsplit
+from urllib.parse import parse_qs, parse_qsl, quote, urlencode, urlsplit
 
+from starlette.responses import RedirectResponse, Response
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from .api.errors import SafeJSONResponse, error_body
@@ -210,14 +213,36 @@ class AccessGuard:
             await SafeJSONResponse(status_code=status, content=error_body(message, kind))(scope, receive, send)
             return
         if p.token is not None and from_query and not websocket:
-            await self.app(scope, receive, _with_cookie(send, p.token, scope.get("scheme") == "https"))
+            secure = scope.get("scheme") == "https"
+            if scope.get("method") == "GET" and "text/html" in headers.get("accept", ""):
+                # A browser opening the printed address: keep the token in a cookie, not in the address bar
+                # (where it stayed after login, for the history, screenshots and anyone looking on).
+                await _without_token(scope, p.token, secure)(scope, receive, send)
+                return
+            await self.app(scope, receive, _with_cookie(send, p.token, secure))
             return
         await self.app(scope, receive, send)
 
 
+def _without_token(scope: Scope, token: str, secure: bool) -> Response:
+    """A redirect to the request's own path and query without ``token=``, setting the token cookie."""
+    kept = [(k, v) for k, v in parse_qsl(scope.get("query_string", b"").decode("latin-1"), keep_blank_values=True)
+            if k != "token"]
+    path = scope.get("root_path", "") + scope.get("path", "/")
+    location = quote(path, safe="/:@!$&'()*+,;=-._~") + (f"?{urlencode(kept)}" if kept else "")
+    response = RedirectResponse(location, status_code=303)
+    response.headers.append("set-cookie", _cookie(token, secure))
+    return response
+
+
+def _cookie(token: str, secure: bool) -> str:
+    """The ``Set-Cookie`` value that keeps ``token`` for the page's later requests."""
+    return f"{TOKEN_COOKIE}={token}; Path=/; HttpOnly; SameSite=Strict" + ("; Secure" if secure else "")
+
+
 def _with_cookie(send: Send, token: str, secure: bool) -> Send:
     """``send`` that adds the token cookie to the response (the page keeps working after ``?token=``)."""
-    cookie = f"{TOKEN_COOKIE}={token}; Path=/; HttpOnly; SameSite=Strict" + ("; Secure" if secure else "")
+    cookie = _cookie(token, secure)
 
     async def wrapped(message: Message) -> None:
         if message["type"] == "http.response.start":
