@@ -60,9 +60,23 @@ EXPLAIN: dict[View, str] = {
     ),
     "reach": (
         "**Reachable foot region** (points: its boundary): where the sole can go with the foot flat, every joint "
-        "within its range, the ankle roll and pitch included (sampled with the batch IK on a 2.5 cm grid)."
+        "within its range, the ankle roll and pitch included (sampled with the batch IK on a 2.5 cm grid).\n\n"
+        "**Legend:** **blue** points, DecARt's region; **orange** points, DecARt-S's (drawn at DecARt-S when "
+        "*Show DecARt-S beside* is ticked). Each cloud hangs at its own leg's hip."
     ),
 }
+#: What each figure of the table means (under the table: "Fastest foot speed 22.6 m/s" was unexplained).
+FIGURES_NOTE = (
+    "**What the figures mean.** *Fastest foot speed*: the ellipsoid's longest half-axis, the ankle's speed when "
+    "every motor turns at its speed limit in the one best direction; a bound from the joint speeds alone (no "
+    "torque, mass or acceleration), so far above what a swing reaches (FAST's swing time says that). "
+    "*Slowest direction*: its shortest half-axis, the speed the motors can give in the worst direction. "
+    "*Push along the leg axis*: the largest foot force along the hip-ankle line that every motor holds within "
+    "its torque limit, and the motor that runs out first. *Torque per N across the axis*: how much the "
+    "length (DecARt) or knee (DecARt-S) motor feels of a sideways push (0: none of it). *Foot motion vs leg "
+    "axis*: the angle between the ankle's motion when only that motor turns and the leg axis (0°: it only "
+    "lengthens the leg)."
+)
 
 
 @dataclass
@@ -221,4 +235,4 @@ def summary(caps: Mapping[LegKind, FootNumbers]) -> str:
     row("length/knee motor torque per N across the axis [N·m/N]", lambda c: f"{abs(c.tangential_torque_per_n[3]):.3f}")
     row("length/knee motor's foot motion vs leg axis [deg]",
         lambda c: f"{math.degrees(c.length_motor_axis_angle_rad):.1f}")
-    return "\n".join(lines)
+    return "\n".join(lines) + "\n\n" + FIGURES_NOTE

@@ -62,3 +62,25 @@ def test_pose_updates_never_wait_for_the_table_and_a_stale_table_is_not_shown(ta
         want = summary({"decart": capability(s.design, np.array(s.q)),
                         "serial": capability(s.design, np.array(teach.scene.serial.q), leg="serial")})
         assert teach.cap_numbers.content == want  # the last pose's numbers, never the first one's
+
+
+def test_the_table_says_what_each_figure_means_and_the_clouds_have_a_legend(tab, wait_for):
+    """"Fastest foot speed 22.6 m/s" was shown without a word of what it is; the two clouds had no legend (issue 25)."""
+    from app.scene.theme import REACH_DECART_RGB, REACH_SERIAL_RGB
+
+    s, teach = tab.session, tab.panels.teach
+    _views_on(tab)
+    wait_for(lambda: teach.cap_worker.idle and teach.cap_worker.shown > 0, what="the numbers table")
+    shown = teach.cap_numbers.content
+    rows = [line.split("|")[1].strip() for line in shown.splitlines() if line.startswith("| ") and "---" not in line]
+    assert "fastest foot speed [m/s]" in rows
+    note = shown[shown.index("What the figures mean"):].lower()
+    for term in ("fastest foot speed", "slowest direction", "push along the leg axis", "torque per n across",
+                 "foot motion vs leg axis"):
+        assert term in note, term  # every row of the table is explained under it
+    assert "longest half-axis" in note and "speed limit" in note
+    teach.cap_view.value = "Reachable foot region"
+    wait_for(lambda: "Legend" in teach.cap_text.content, timeout_s=60, what="the region's legend")
+    legend = teach.cap_text.content[teach.cap_text.content.index("Legend"):]
+    assert REACH_DECART_RGB[2] > max(REACH_DECART_RGB[:2]) and "**blue** points, DecARt's" in legend
+    assert REACH_SERIAL_RGB[0] > max(REACH_SERIAL_RGB[1:]) and "**orange** points, DecARt-S's" in legend
