@@ -20,7 +20,7 @@ from decart_kin.twin_swing import TwinSwing, twin_swing
 
 from .camera import PRESET_LABELS, PRESETS, Preset
 from .capability_view import VIEW_LABELS, VIEWS, View, explain, numbers_text
-from .events import AnimationFrame, PoseChanged
+from .events import AnimationFrame, DesignChanged, PoseChanged
 from .leg import LegView
 from .lesson import LessonPanel
 from .lesson_clips import ClipData, build_clip, twin
@@ -39,6 +39,19 @@ _SPEED_ROWS = (  # (label, DecARt joint, DecARt-S joint)
     ("leg-length motor (DecARt) / knee (DecARt-S)", "leg_length", "knee"),
     ("ankle pitch", "ankle_pitch", "ankle_pitch"),
 )
+
+
+def _peak_table(tw: TwinSwing) -> str:
+    """The peak motor speeds of both legs over a finished swing (what stays after the animation)."""
+    pd, ps = tw.peak_speed_decart_radps, tw.peak_speed_serial_radps
+    lines = [
+        f"**Peak motor speeds [rad/s]** over the {tw.t_s[-1]:.2f} s swing (ended; *Swing both* plays it again)",
+        "",
+        "| motor | DecARt | DecARt-S |",
+        "|---|---|---|",
+    ]
+    lines += [f"| {label} | {pd[jd]:.2f} | {ps[js]:.2f} |" for label, jd, js in _SPEED_ROWS]
+    return "\n".join(lines)
 
 
 class TeachPanel:
@@ -88,6 +101,7 @@ class TeachPanel:
         self.b_stop.on_click(lambda _: s.stop_animation())
         s.events.subscribe(AnimationFrame, self._count_twin)
         s.events.subscribe(PoseChanged, lambda _: self._capability_later())
+        s.events.subscribe(DesignChanged, lambda _: setattr(self.speeds, "content", ""))  # old design's peaks
         self.scene.set_camera("three_quarter")
 
     # -- compatibility with the scene snapshot -----------------------------------------
@@ -139,6 +153,7 @@ class TeachPanel:
     def one_motor(self, clip_name: str) -> None:
         """Only the leg-length (``length_only``) or only the leg-pitch motor (``pitch_only``) turns."""
         s = self.s
+        self.speeds.content = ""  # the last twin swing's peaks: this clip is another motion
         with s.lock:
             clip = build_clip(s.design, clip_name)  # type: ignore[arg-type]
             q_rest = s.q
@@ -176,8 +191,8 @@ class TeachPanel:
                 s.defer("teach_speeds", functools.partial(self._show_speeds, tw, k))
 
             def end(finished: bool) -> None:
-                self.speeds.content = ""  # the table described the swing: it goes with it
-                s.defer("teach_speeds", lambda: setattr(self.speeds, "content", ""))
+                # The peaks stay once the legs stop (the table vanished with the animation, its point unread).
+                s.defer("teach_speeds", lambda: setattr(self.speeds, "content", _peak_table(tw)))
                 if finished:  # ran its repeats: back to where it started (a Stop leaves the legs where they are)
                     self.scene.release_serial()
                     s.set_joints(q_rest, source="animation")

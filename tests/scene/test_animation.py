@@ -46,8 +46,12 @@ def test_teach_swing_runs_the_twin_and_the_serial_leg_follows_its_frames(tab, wa
     # DecARt-S was drawn at the joints of the frames published
     last = frames[-1].serial_joints
     assert last is not None and all(teach.serial_leg.last_angles[n] == last[n] for n in SERIAL_ACTUATED_JOINTS)
-    s.flush()
-    assert teach.speeds.content == ""  # the table described the swing: it goes when the swing ends (issue 12)
+    s.flush()  # once it ends, the peaks stay (issue 25: the table went with the animation, unread); no live row
+    peaks = teach.speeds.content
+    assert "Peak motor speeds" in peaks and "at t =" not in peaks
+    knee_row = next(line for line in peaks.splitlines() if line.startswith("| leg-length motor"))
+    assert f"{tw.peak_speed_serial_radps['knee']:.2f}" in knee_row
+    assert f"{tw.peak_speed_decart_radps['leg_length']:.2f}" in knee_row
     # a pose from the sliders: DecARt-S puts its sole at DecARt's sole by its own IK
     from app.scene.target import Target
 

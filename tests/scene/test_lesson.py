@@ -163,7 +163,7 @@ def test_animation_text_is_cleared_when_it_ends(tab, wait_for):
     assert teach.tools.caption.content and "DecARt-S" in teach.speeds.content
     teach.b_stop.value = True
     s.flush()
-    assert teach.tools.caption.content == "" and teach.speeds.content == ""
+    assert teach.tools.caption.content == "" and "Peak motor speeds" in teach.speeds.content  # the peaks stay
 
 
 def test_named_poses_on_pose_and_rods_tabs_and_knee_slider(tab):
