@@ -68,7 +68,7 @@ def test_the_table_says_what_each_figure_means_and_the_clouds_have_a_legend(tab,
     """"Fastest foot speed 22.6 m/s" was shown without a word of what it is; the two clouds had no legend (issue 25)."""
     from app.scene.theme import REACH_DECART_RGB, REACH_SERIAL_RGB
 
-    s, teach = tab.session, tab.panels.teach
+    teach = tab.panels.teach
     _views_on(tab)
     wait_for(lambda: teach.cap_worker.idle and teach.cap_worker.shown > 0, what="the numbers table")
     shown = teach.cap_numbers.content
