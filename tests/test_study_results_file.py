@@ -143,3 +143,20 @@ def test_damaged_files_are_refused_never_a_crash():
             continue
         assert all(r["valid"] in (True, False) for r in res.rows)  # what passes, passed every check
     assert refused > 150
+
+
+def test_what_limited_each_leg_is_read_and_checked():
+    rows = grid_rows()
+    for r in rows:
+        r.update(limiting_decart_kind="torque", limiting_decart_joint="leg_pitch",
+                 limiting_serial_kind="none", limiting_serial_joint=None)
+    got = read_results(parquet_bytes(rows))
+    assert {(r["limiting_decart_kind"], r["limiting_decart_joint"], r["limiting_serial_kind"]) for r in got.rows} == {
+        ("torque", "leg_pitch", "none")}
+    rows[4]["limiting_serial_kind"] = "gravity"
+    with pytest.raises(InvalidInput, match=r"limiting_serial_kind.*row 4.*'gravity'.*torque, velocity"):
+        read_results(parquet_bytes(rows))
+    rows[4]["limiting_serial_kind"] = "torque"
+    rows[2]["limiting_decart_joint"] = "knee | <b>x</b>"  # would break the table it is shown in
+    with pytest.raises(InvalidInput, match=r"limiting_decart_joint.*row 2.*joint name"):
+        read_results(parquet_bytes(rows))

@@ -212,7 +212,7 @@ class StudyPanel:
             self._say(f"Point #{index} cannot be shown: {exc}")
             return False
         self.selected = index
-        msg = f"Loaded point #{index}: " + ", ".join(f"{k} = {_fmt(row[k])}" for k in self.keys)
+        msg = f"Loaded point #{index}: " + ", ".join(f"{k} = {_fmt(row[k])}" for k in self.keys) + why(row)
         self._say(msg)
         self.s.defer("study.rows", lambda: self._draw(msg))
         return True
@@ -252,17 +252,20 @@ class StudyPanel:
 
     def _draw(self, msg: str) -> None:
         self._say(msg)
-        lines = ["| # | " + " | ".join(self.keys) + " | DecARt [s] | DecARt-S [s] | ratio |",
-                 "|---|" + "---|" * (len(self.keys) + 3)]
+        lines = ["| # | " + " | ".join(self.keys) + " | DecARt [s] | DecARt-S [s] | ratio | DecARt limited by "
+                 "| DecARt-S limited by |",
+                 "|---|" + "---|" * (len(self.keys) + 5)]
         for r in self.rows[:MAX_TABLE_ROWS]:
             vals = " | ".join(_fmt(r[k]) for k in self.keys)
             if r["valid"]:
                 f = [("-" if r[c] is None else f"{r[c]:.3f}") for c in ("fast_decart_s", "fast_serial_s", "ratio")]
+                f += [_limit(r, "decart"), _limit(r, "serial")]
                 lines.append(f"| {r['index']} | {vals} | {' | '.join(f)} |")
             else:
-                lines.append(f"| {r['index']} | {vals} | invalid | | |")
+                lines.append(f"| {r['index']} | {vals} | invalid | | | | |")
         if len(self.rows) > MAX_TABLE_ROWS:
             lines.append(f"\n({len(self.rows) - MAX_TABLE_ROWS} more points on the map)")
+        lines.append(f"\n{LIMITS_NOTE}")
         self.table.content = "\n".join(lines)
         try:
             with _PLOT_LOCK:
@@ -276,6 +279,42 @@ class StudyPanel:
 
     def _say(self, text: str) -> None:
         self.status.content = text
+
+
+#: Under the table: how to read the limit columns and the map cells' D:/S: lines.
+LIMITS_NOTE = (
+    "*Limited by*: what stopped that leg's FAST search, the limit its first failing trial hit (τ: a joint's "
+    "torque, q̇: its speed, motor τ / q̇: an ankle motor's; none: the foot's tracking error alone). The map's "
+    "cells say the same (D: DecARt, S: DecARt-S). A ratio below 1 means DecARt-S is the faster there."
+)
+_KINDS = {"torque": "torque", "velocity": "speed", "motor_torque": "motor torque",
+          "motor_velocity": "motor speed"}
+
+
+def _limit(row: dict[str, Any], leg: str) -> str:
+    """A table cell: the limit that stopped ``leg`` ("decart" or "serial") at this row."""
+    kind, joint = row.get(f"limiting_{leg}_kind"), row.get(f"limiting_{leg}_joint")
+    if kind is None:
+        return "-"
+    return "none (tracking error)" if kind == "none" else f"{joint} {_KINDS.get(kind, kind)}"
+
+
+def why(row: dict[str, Any]) -> str:
+    """What limits each leg at ``row``, and which is the faster: the sentence after "Loaded point #k ..."."""
+    fd, fs = row.get("fast_decart_s"), row.get("fast_serial_s")
+    if not row.get("valid") or fd is None or fs is None:
+        return ""
+    faster = "DecARt-S is the faster here" if fs < fd else "DecARt is the faster here"
+
+    def stopped(leg: str) -> str:
+        kind = row.get(f"limiting_{leg}_kind")
+        if kind is None:
+            return "limit not recorded"
+        if kind == "none":
+            return "stopped by its foot tracking error (no limit saturated)"
+        return f"stopped by its {_limit(row, leg)} limit"
+
+    return f". {faster}: DecARt {fd:.3f} s, {stopped('decart')}; DecARt-S {fs:.3f} s, {stopped('serial')}."
 
 
 def _fmt(v: Any) -> str:

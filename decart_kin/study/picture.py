@@ -98,7 +98,7 @@ def render_picture(rows: Sequence[Mapping[str, Any]], keys: Sequence[str], selec
         raise InvalidInput(f"{len(varied)} varied keys ({', '.join(varied)}); a picture shows one or two")
     if len(varied) == 2:
         ykey, xkey = varied
-        fig, ax, at, (w, h) = ratio_map_axes(plt, rows, xkey, ykey, title)
+        fig, ax, at, (w, h) = ratio_map_axes(plt, rows, xkey, ykey, title, limits=True)
         points: dict[int, list[tuple[Any, float]]] = {i: [xy] for i, xy in at.items()}
         if selected in at:
             x, y = at[selected]

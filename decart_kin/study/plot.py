@@ -47,8 +47,30 @@ def _label(key: str) -> str:
     return f"{key} [{spec.unit}]" if spec else key
 
 
-def ratio_map_axes(plt: Any, rows: Sequence[Mapping[str, Any]], xkey: str, ykey: str, title: str | None):
-    """(figure, axes, {row index: (x, y) data coordinates}, (cell width, cell height)) of a ratio map."""
+#: Short names of the limits of :data:`decart_kin.fast.result.LimitKind`, for a map cell.
+_KIND_TAGS = {"torque": "τ", "velocity": "q̇", "motor_torque": "motor τ", "motor_velocity": "motor q̇"}
+
+
+def limit_tag(kind: Any, joint: Any) -> str:
+    """What stopped a leg's FAST, short enough for a map cell: ``τ leg_pitch``, ``q̇ knee``, ``none``, ``?``.
+
+    ``kind`` and ``joint`` are a row's ``limiting_<leg>_kind`` and ``limiting_<leg>_joint`` (None when the
+    row has no such column, e.g. an older results file).
+    """
+    if kind is None:
+        return "?"
+    if kind == "none":
+        return "none"
+    return f"{_KIND_TAGS.get(str(kind), str(kind))} {joint or ''}".strip()
+
+
+def ratio_map_axes(plt: Any, rows: Sequence[Mapping[str, Any]], xkey: str, ykey: str, title: str | None,
+                   limits: bool = False):
+    """(figure, axes, {row index: (x, y) data coordinates}, (cell width, cell height)) of a ratio map.
+
+    With ``limits`` each cell also says what stopped each leg (``D:`` DecARt, ``S:`` DecARt-S,
+    :func:`limit_tag`), so a cell where DecARt-S is the faster says why.
+    """
     import numpy as np
 
     xv = sorted({r[xkey] for r in rows})
@@ -58,9 +80,11 @@ def ratio_map_axes(plt: Any, rows: Sequence[Mapping[str, Any]], xkey: str, ykey:
     xs = list(range(len(xv))) if categorical else xv
     ys = list(range(len(yv))) if categorical else yv
     z = np.full((len(ys), len(xs)), np.nan)
+    cells: dict[tuple[int, int], Mapping[str, Any]] = {}
     for r in rows:
         if r.get("valid") and r.get("ratio") is not None:
             z[yv.index(r[ykey]), xv.index(r[xkey])] = r["ratio"]
+            cells[(yv.index(r[ykey]), xv.index(r[xkey]))] = r
     fig, ax = plt.subplots(figsize=(7.2, 5.6) if categorical else (6.4, 4.8), dpi=120)
     ax.set_facecolor("#bbbbbb")  # invalid / no FAST
     vmax = max(1.6, float(np.nanmax(z)) if np.isfinite(z).any() else 1.6)
@@ -78,7 +102,12 @@ def ratio_map_axes(plt: Any, rows: Sequence[Mapping[str, Any]], xkey: str, ykey:
         for i, y in enumerate(ys):
             for j, x in enumerate(xs):
                 if math.isfinite(z[i, j]):
-                    ax.text(x, y, f"{z[i, j]:.2f}", ha="center", va="center", fontsize=7,
+                    text = f"{z[i, j]:.2f}"
+                    if limits:
+                        r = cells[(i, j)]
+                        text += (f"\nD: {limit_tag(r.get('limiting_decart_kind'), r.get('limiting_decart_joint'))}"
+                                 f"\nS: {limit_tag(r.get('limiting_serial_kind'), r.get('limiting_serial_joint'))}")
+                    ax.text(x, y, text, ha="center", va="center", fontsize=6 if limits else 7,
                             color="white" if z[i, j] < 1.3 else "black")
     ax.set_xlabel(_label(xkey))
     ax.set_ylabel(_label(ykey))

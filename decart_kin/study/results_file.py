@@ -13,6 +13,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -38,6 +39,12 @@ _INT, _BOOL, _STR, _FLOAT = "integer", "boolean", "string", "floating-point numb
 #: Columns every results file must have, and their kind.
 REQUIRED: dict[str, str] = {"index": _INT, "valid": _BOOL, "reason": _STR, "fast_decart_s": _FLOAT,
                             "fast_serial_s": _FLOAT, "ratio": _FLOAT, "leg_mass_kg": _FLOAT}
+
+#: Optional columns read when present: what limited each leg (:data:`decart_kin.fast.result.LimitKind`, a joint).
+LIMIT_COLUMNS: dict[str, str] = {f"limiting_{leg}_{part}": _STR for leg in ("decart", "serial")
+                                 for part in ("kind", "joint")}
+_LIMIT_KINDS = ("torque", "velocity", "motor_torque", "motor_velocity", "none")
+_JOINT_NAME = re.compile(r"[A-Za-z0-9_]{1,64}")
 
 
 @dataclass(frozen=True)
@@ -150,7 +157,8 @@ def read_results(data: bytes, name: str = "results.parquet") -> StudyResults:
     if missing:
         raise InvalidInput(f"{name}: missing column(s) {', '.join(missing)}; a results file of `decart study` "
                            f"has {', '.join(REQUIRED)}")
-    wanted = {**REQUIRED, **{k: _FLOAT for k in kinds if k in FIELD_MAP}, **{m: _STR for m in MOTORS if m in kinds}}
+    wanted = {**REQUIRED, **{k: _FLOAT for k in kinds if k in FIELD_MAP}, **{m: _STR for m in MOTORS if m in kinds},
+              **{c: k for c, k in LIMIT_COLUMNS.items() if c in kinds}}
     for col, want in wanted.items():
         if not _fits(kinds[col], want):
             got = kinds[col] or str(arrow_schema.field(col).type)
@@ -171,6 +179,12 @@ def read_results(data: bytes, name: str = "results.parquet") -> StudyResults:
         seen.add(i)
         if r["valid"] is None:
             raise InvalidInput(f"column 'valid', row {n}: empty; each row is valid (true) or not (false)")
+        for col in LIMIT_COLUMNS:
+            v = r.get(col)
+            ok = v is None or (v in _LIMIT_KINDS if col.endswith("_kind") else _JOINT_NAME.fullmatch(v) is not None)
+            if not ok:
+                want = ", ".join(_LIMIT_KINDS) if col.endswith("_kind") else "a joint name (letters, digits, _)"
+                raise InvalidInput(f"column {col!r}, row {n}: {str(v)[:80]!r}; it must be {want}")
         if r["valid"]:
             for col in ("fast_decart_s", "fast_serial_s", "ratio"):
                 if r[col] is None or r[col] <= 0:

@@ -83,3 +83,36 @@ def test_a_point_of_the_fast_lines_is_clickable_too(tab, wait_for):
     serial = [(c, r) for i, c, r in p.picture.targets if i == 2][1]  # point 2's DecARt-S marker
     p.map._clicked(_click_at(p.map.where, p.picture.size_px, *serial))
     assert tab.session.design.motors["leg_pitch_motor"].effort == 240.0 and p.selected == 2
+
+
+def test_each_point_says_what_limits_each_leg(tab, wait_for):
+    """A point where DecARt-S is the faster (ratio 0.93 at 240 N·m, 30 rad/s) was shown without a word of why."""
+    from decart_kin.study.plot import ratio_map_axes, require_matplotlib
+
+    p = tab.panels.study
+    rows = grid_rows()
+    for r in rows:
+        r.update(limiting_decart_kind="torque", limiting_decart_joint="leg_pitch",
+                 limiting_serial_kind="velocity", limiting_serial_joint="knee")
+    faster = rows[8]  # 30 rad/s, 240 N·m
+    faster.update(fast_serial_s=0.93 * faster["fast_decart_s"], ratio=0.93, limiting_decart_kind="velocity",
+                  limiting_decart_joint="leg_length", limiting_serial_kind="torque", limiting_serial_joint="knee")
+    assert p.load_results("results.parquet", parquet_bytes(rows))
+    wait_for(lambda: p.picture is not None, what="the map")
+    table = p.table.content
+    assert "DecARt limited by" in table and "DecARt-S limited by" in table
+    row8 = next(line for line in table.splitlines() if line.startswith("| 8 |"))
+    assert row8.rstrip(" |").endswith("0.930 | leg_length speed | knee torque")
+    assert "Limited by" in table and "below 1 means DecARt-S is the faster" in table
+    assert p.load(8)
+    assert ("DecARt-S is the faster here" in p.status.content
+            and "stopped by its leg_length speed limit" in p.status.content
+            and "stopped by its knee torque limit" in p.status.content), p.status.content
+    assert p.load(0) and "DecARt is the faster here" in p.status.content
+    # The map's cell of that point says it too (D: DecARt, S: DecARt-S).
+    plt = require_matplotlib()
+    fig, ax, at, _ = ratio_map_axes(plt, rows, KEYS[1], KEYS[0], None, limits=True)
+    texts = [t.get_text() for t in ax.texts]
+    plt.close(fig)
+    assert "0.93\nD: q̇ leg_length\nS: τ knee" in texts
+    assert sum("D: τ leg_pitch\nS: q̇ knee" in t for t in texts) == 8
