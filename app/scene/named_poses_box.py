@@ -15,11 +15,15 @@ class NamedPosesBox:
     """A button group of the named poses in the current GUI container of ``s``."""
 
     def __init__(self, s: Session, where: str):
-        """Add the buttons; ``where`` names the tab (for the hint)."""
+        """Add the buttons; ``where`` names the tab.
+
+        No hint: viser shows a button group's hint over the control above it while the pointer rests on a
+        button, and above these buttons is the knee slider a person reaches for next.
+        """
         self.s = s
+        self.where = where
         self.labels = tuple(p.label for p in named_poses(s.design))
-        self.group = s.gui.add_button_group("Named poses", self.labels,
-                                            hint=f"poses of the published rod figure ({where} tab)")
+        self.group = s.gui.add_button_group("Named poses", self.labels)
         self.group.on_click(lambda e: self.go(str(e.target.value)))
         self.last: NamedPose | None = None  #: the pose last applied
 

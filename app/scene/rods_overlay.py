@@ -107,10 +107,9 @@ def rods_table(state: RodState) -> str:
         lines.append(f"| {name} | {load} | {deg(trans[k])} | {deg(margin[k])} |")
     motors = np.asarray(state.motor_angles, float).reshape(-1)
     lines.append("")
-    lines.append("**Bold**: the rod carries the load. *transm.*: angle between the rod and its crank; "
-                 "*margin*: its distance from a dead centre (0° or 180°).  ")
-    lines.append("Ankle motor angles: " + ", ".join(f"{m}: {v:+.3f} rad" for m, v in zip(MOTOR_NAMES, motors,
-                                                                                          strict=True)))
+    lines.append("**Bold**: carries the load. *transm.*: rod-to-crank angle; *margin*: to a dead centre.  ")
+    lines.append("Ankle motors [rad]: " + ", ".join(f"{m.rsplit('_', 1)[-1].upper()} {v:+.3f}"
+                                                      for m, v in zip(MOTOR_NAMES, motors, strict=True)))
     return "\n".join(lines)
 
 
@@ -133,12 +132,14 @@ class RodsOverlay:
         self.quiet = False  #: a lesson step about other parts: rods thin, stage labels hidden
         if gui:
             g = s.gui
+            # Short texts: at 1280x720 the whole tab, table included, fits the panel without scrolling.
             g.add_markdown(
-                "The two ankle motors sit above the knee; rods carry their torque to the foot. "
-                "**Blue**: front rods carrying the load, **red**: rear rods carrying the load, "
-                "**grey**: idle. Bend the knee (height slider) and watch the load move from one set to the other."
+                "Rods carry the ankle motors' torque across the knee: **blue** front and **red** rear rods carry "
+                "the load, **grey** ones idle. Bend the knee and watch the load change sets."
             )
-            self.show = g.add_checkbox("Show rods", True)
+            self.show = g.add_checkbox("Show rods", True, hint=(
+                f"drawn {100 * DRAW_OUTSET_M:.1f} cm outside their planes so the links do not hide them; the "
+                "labels give each stage's loaded rod and its margin to the dead centre"))
             self.show.on_update(lambda _: self._visibility())
             r = s.design.joints["leg_length"]
             self.knee = g.add_slider("Knee (leg length) [rad]", r.lower, r.upper, 0.001,
@@ -146,8 +147,6 @@ class RodsOverlay:
                                      hint="bend the knee; the foot keeps its orientation")
             self.knee.on_update(lambda _: self._on_knee())
             self.poses = NamedPosesBox(s, "rods")
-            g.add_markdown(f"Rods are drawn {100 * DRAW_OUTSET_M:.1f} cm outside their planes so the links do not "
-                           "hide them; the labels give each stage's loaded rod and its margin to the dead centre.")
             self.summary = g.add_markdown("")
             self.table = g.add_markdown("")
         s.events.subscribe(PoseChanged, lambda e: self.on_pose(e.update))
