@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 
 import numpy as np
@@ -44,6 +45,64 @@ def test_openapi_and_landing_page_are_served(client):
     page = client.get("/")
     assert page.status_code == 200 and "/docs" in page.text and "/api/urdf" in page.text
     assert client.get("/static/index.html").status_code == 200
+
+
+def _texts(node, key=None):
+    """Every description and summary string of an OpenAPI document."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _texts(v, k)
+    elif isinstance(node, list):
+        for v in node:
+            yield from _texts(v)
+    elif isinstance(node, str) and key in ("description", "summary"):
+        yield node
+
+
+def test_docs_descriptions_are_markdown_without_rest_roles(client):
+    """``/docs`` renders descriptions as markdown: ``:mod:`app.viser_port``` showed literally (issue 25 item 9)."""
+    texts = list(_texts(client.get("/openapi.json").json()))
+    assert len(texts) > 20
+    roles = [t for t in texts if re.search(r":(py:)?(mod|func|class|meth|data|attr|exc|obj|file|const):`", t)]
+    assert roles == []
+    health = client.get("/openapi.json").json()["paths"]["/api/health"]["get"]["description"]
+    assert "(`app.viser_port`)" in health  # the role's target stays, as markdown code
+
+
+def test_page_and_assets_survive_the_package_being_replaced_under_the_server(tmp_path, monkeypatch):
+    """The page and its assets are served after their files are gone (issue 25 item 9).
+
+    Reinstalling the package (the README's test command) while a server ran made the page fail with
+    "internal error (RuntimeError)" until restart: the files are now read when the app is made.
+    """
+    import shutil
+
+    from app import client_page, docs_offline, main
+
+    static, assets, viser_dir = tmp_path / "static", tmp_path / "assets", tmp_path / "viser"
+    shutil.copytree(main.STATIC_DIR, static)
+    shutil.copytree(docs_offline.ASSETS_DIR, assets)
+    viser_dir.mkdir()
+    shutil.copy(client_page.CLIENT_INDEX, viser_dir / "index.html")
+    monkeypatch.setattr(main, "STATIC_DIR", static)
+    monkeypatch.setattr(docs_offline, "ASSETS_DIR", assets)
+    monkeypatch.setattr(client_page, "CLIENT_INDEX", viser_dir / "index.html")
+    client_page.client_html.cache_clear()
+    try:
+        app = create_app(scene=True)  # the lifespan (which starts viser) is not entered without the with block
+        app.state.explorer.viser_port = 1  # as though viser ran: the page route answers
+        c = TestClient(app, base_url="http://127.0.0.1")
+        before = {u: c.get(u) for u in ("/", "/static/commit_inputs.js", "/static/explorer.css", "/viser/",
+                                         "/docs-assets/swagger-ui-bundle.js", "/docs-assets/swagger-ui.css")}
+        shutil.rmtree(static), shutil.rmtree(assets), shutil.rmtree(viser_dir)  # pip removes the old files
+        for url, first in before.items():
+            r = c.get(url)
+            assert r.status_code == 200, (url, r.text[:200])
+            assert r.content == first.content and len(r.content) > 400, url
+        assert "commit_inputs.js" in c.get("/viser/").text
+        assert c.get("/static/no-such.js").status_code == 404
+    finally:
+        client_page.client_html.cache_clear()
 
 
 # IK / FK --------------------------------------------------------------------------------------------
