@@ -10,6 +10,7 @@ When done, ``result`` is the CLI's ``--json`` object.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from fastapi import APIRouter, Request
@@ -18,7 +19,7 @@ from pydantic import BaseModel, ConfigDict, Field, StrictBool
 from decart_kin.design import dumps
 from decart_kin.jsonable import jsonable
 
-from ..jobs import Status, client_key
+from ..jobs import JobSnapshot, Status, client_key
 from ..state import ExplorerState
 from ..walk_jobs import walk_job
 from .deps import State, get_state
@@ -60,11 +61,11 @@ class WalkJobOut(BaseModel):
     elapsed_s: float
 
 
-def _out(snap: dict[str, Any]) -> WalkJobOut:
+def _out(snap: Mapping[str, Any]) -> WalkJobOut:
     return WalkJobOut(**{k: v for k, v in snap.items() if k != "timing"} | {"result": jsonable(snap["result"])})
 
 
-def _job(state: ExplorerState, job_id: str) -> dict[str, Any]:
+def _job(state: ExplorerState, job_id: str) -> JobSnapshot:
     snap = state.jobs.get(job_id)
     if snap is None or snap["kind"] != "walk":
         raise BadInput("id", f"no walk job {job_id[:40]!r} (finished jobs are kept for a while; start one with "

@@ -14,6 +14,7 @@ import os
 import threading
 import time
 from collections import deque
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Final
 
@@ -591,7 +592,7 @@ class WalkPanel:
         if job is not None:
             self.s.state.jobs.cancel(job)
 
-    def _on_search(self, label: str, digest: str, snap: dict[str, Any]) -> None:
+    def _on_search(self, label: str, digest: str, snap: Mapping[str, Any]) -> None:
         with self.s.lock:
             if self.s.closed:
                 return
