@@ -3,7 +3,7 @@
 The C++ readers behind FAST (urdfdom through Pinocchio, MuJoCo's MjSpec) can crash (a stack overflow on a
 deep tree), loop or allocate gigabytes on a hostile file, and memory a parser took is kept by the process
 afterwards. So the server never parses an uploaded model itself: :func:`run_isolated` runs the check in a
-fresh process (forked from the job workers' fork server, :func:`app.job_worker.context`, which has the
+fresh process (forked from the job workers' fork server, :func:`app.jobs._worker.context`, which has the
 library imported) with
 
 * its address space capped at :data:`PARSE_MEMORY_BYTES` (``RLIMIT_AS``),

@@ -5,7 +5,7 @@ validator, so the API takes exactly the CLI's options) and returns the CLI's ``-
 runs its trials one after another in the job's worker (a job worker cannot start processes of its own),
 so its work is bounded: at most :data:`MAX_SEARCH_SIM_S` simulated seconds in its worst case (trials
 times trial length), refused with 422 naming the bound otherwise; a running job is also stopped by the
-pool's time limit (:attr:`app.job_types.JobLimits.time_limit_s`).
+pool's time limit (:attr:`app.jobs.JobLimits.time_limit_s`).
 """
 
 from __future__ import annotations

@@ -23,8 +23,8 @@ import numpy as np
 
 from decart_kin.biped import decart_robot
 from decart_kin.design import default_design
+from decart_kin.walk._simulate import CONTROL_HZ, build_plant, simulate
 from decart_kin.walk.config import WalkConfig
-from decart_kin.walk.simulate import CONTROL_HZ, build_plant, simulate
 
 
 def baseline(robot, config: WalkConfig, ctrl: np.ndarray) -> tuple[float, float, float]:

@@ -23,8 +23,8 @@ from decart_kin.biped import (
     mj_free_to_pin,
     pin_free_to_mj,
 )
-from decart_kin.biped.g1 import g1_robot
-from decart_kin.biped.robot import ankle_jacobian
+from decart_kin.biped._g1 import g1_robot
+from decart_kin.biped._robot import ankle_jacobian
 from decart_kin.errors import InvalidInput
 from decart_kin.fast.peers import peer_path
 from decart_kin.rods import linkage_core, rod_jacobian, working_range
@@ -423,7 +423,7 @@ def test_standing_problems_name_a_motor_too_weak_to_hold_the_pose(design):
 
 def test_torso_and_arm_figures_are_the_g1s_upper_body():
     """The defaults of BipedOptions recomputed from the G1 URDF (pelvis + waist + torso; each arm)."""
-    from decart_kin.biped import options as o
+    from decart_kin.biped import _options as o
 
     model = pin.buildModelFromUrdf(str(_g1_path()))
     data = model.createData()

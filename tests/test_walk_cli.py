@@ -1,7 +1,7 @@
 """``decart walk``: bad input exits 2 with one line naming the value and its range (no simulation needed).
 
 The end-to-end runs (a short walk, a short search) are at the bottom and skip until the simulation
-(decart_kin.walk.simulate) exists.
+(decart_kin.walk._simulate) exists.
 """
 
 from __future__ import annotations
@@ -99,10 +99,10 @@ def test_api_shaped_values_are_checked_too(options: dict, words: str) -> None:
 
 
 def _simulate_exists() -> bool:
-    return importlib.util.find_spec("decart_kin.walk.simulate") is not None
+    return importlib.util.find_spec("decart_kin.walk._simulate") is not None
 
 
-needs_sim = pytest.mark.skipif(not _simulate_exists(), reason="decart_kin.walk.simulate is not there yet")
+needs_sim = pytest.mark.skipif(not _simulate_exists(), reason="decart_kin.walk._simulate is not there yet")
 
 
 @needs_sim

@@ -2,7 +2,7 @@
 
 These tests do not simulate: ``trial`` is a fake whose robot passes up to a known threshold (or not
 monotonically), so the search's logic (grid, rounds, bracket, a failed search, the bracket's top, the
-non-monotone report, progress and cancel) is checked exactly. The real trials (decart_kin.walk.simulate)
+non-monotone report, progress and cancel) is checked exactly. The real trials (decart_kin.walk._simulate)
 are exercised end to end in tests/test_walk_cli.py and by bench/walk_table.py.
 """
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from decart_kin.walk._simulate import simulate
 from decart_kin.walk.config import Push, WalkConfig
-from decart_kin.walk.simulate import simulate
 
 
 @pytest.fixture(scope="module")

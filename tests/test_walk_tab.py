@@ -104,8 +104,8 @@ def test_the_drawn_biped_puts_every_geom_where_mujoco_does():
     from app.scene.walk._body import BipedView
     from decart_kin.biped import decart_robot
     from decart_kin.design import default_design
+    from decart_kin.walk._simulate import build_plant
     from decart_kin.walk.config import WalkConfig
-    from decart_kin.walk.simulate import build_plant
 
     model, data, _ = build_plant(decart_robot(default_design()), WalkConfig(speed_mps=0.5, duration_s=1.0))
     scene = _Scene()

@@ -29,7 +29,7 @@ def _params_schema() -> dict[str, Any]:
 
     A number may also come as text (``"inf"``, ``"1e-4"``, the CLI's form), so text is allowed beside it.
     What the schema cannot state: t_min_s < t_max_s, resolution_s >= dt_s, and the work bound
-    (:data:`decart_kin.fast.params.MAX_WORK_STEPS`); those are refused with 422 naming them.
+    (:data:`decart_kin.fast._params.MAX_WORK_STEPS`); those are refused with 422 naming them.
     """
     import dataclasses
 

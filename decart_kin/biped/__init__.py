@@ -8,11 +8,11 @@
 * :func:`g1_robot`: the Unitree G1 of ``../shared/peers/g1``, arms and waist held (:mod:`.g1`).
 """
 
-from .build import ROD_LINKAGE_MASS_KG, biped_mjcf_bytes, biped_robot, biped_spec, biped_urdf_bytes, foot_corners
-from .g1 import g1_robot
-from .info import biped_info, standing_problems, static_torques
-from .options import BipedOptions
-from .robot import DecartRobot, WalkingRobot, decart_robot, mj_free_to_pin, pin_free_to_mj
+from ._build import ROD_LINKAGE_MASS_KG, biped_mjcf_bytes, biped_robot, biped_spec, biped_urdf_bytes, foot_corners
+from ._g1 import g1_robot
+from ._info import biped_info, standing_problems, static_torques
+from ._options import BipedOptions
+from ._robot import DecartRobot, WalkingRobot, decart_robot, mj_free_to_pin, pin_free_to_mj
 
 __all__ = [
     "ROD_LINKAGE_MASS_KG",

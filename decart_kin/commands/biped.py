@@ -2,7 +2,7 @@
 
 Two legs of the design (DecARt with its closed chains, or ``--serial`` DecARt-S) on a floating
 torso with the arms as lumped masses, about 35 kg in all with the defaults (docs/walk.md; the
-torso and arm figures are the Unitree G1's upper body, :mod:`decart_kin.biped.options`).
+torso and arm figures are the Unitree G1's upper body, :mod:`decart_kin.biped._options`).
 
 ``--format mjcf`` (default): the MuJoCo model built with ``mujoco.MjSpec``: a free joint ``root``
 on the torso, legs prefixed ``left_``/``right_`` with their gear equality, 4-bar and rod loops,
@@ -61,7 +61,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run ``decart biped`` with parsed arguments; returns the exit status."""
     from ..biped import BipedOptions, biped_info, biped_mjcf_bytes, biped_urdf_bytes
-    from ..biped.build import Variant
+    from ..biped._build import Variant
     from ..design import default_design
     from .export import load_design_file, parse_changes
 

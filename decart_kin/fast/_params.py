@@ -291,7 +291,7 @@ MAX_WORK_STEPS = 1_000_000
 #: :func:`check_work` refuses parameters under which MAX_WORK_STEPS affords fewer full-length trials than this.
 MIN_FULL_TRIALS = 20
 #: Most grid steps the search's linear scan takes above the floor before it gives way to a ladder and a
-#: bisection (:mod:`decart_kin.fast.search`).
+#: bisection (:mod:`decart_kin.fast._search`).
 MAX_SCAN = 300
 #: Ratio of the search's ladders: the floor's downward one (when the floor passes) and the one past MAX_SCAN.
 LADDER = 1.25
@@ -328,7 +328,7 @@ def _search_grid(p: FastParams) -> tuple[int, int, int]:
 def fast_work(params: FastParams, nv: int = 12) -> FastWork:
     """Bounds on the work of a FAST estimate with ``params`` on a leg of ``nv`` joints (see :class:`FastWork`).
 
-    Worst case of the search (:mod:`decart_kin.fast.search`): the floor's downward ladder, the linear scan
+    Worst case of the search (:mod:`decart_kin.fast._search`): the floor's downward ladder, the linear scan
     (at most ``MAX_SCAN`` + 1 grid steps), the ×1.25 ladder past it, the bisection, the monotone check.
     """
     n_min, n_max, _ = _search_grid(params)

@@ -1,11 +1,11 @@
 """The controller-free bound on FAST: inverse dynamics of the time-scaled reference swing (``fast_bound_s``).
 
-The cubic swing (:mod:`~decart_kin.fast.swing`) is one path ``p(τ)``, τ = t / T ∈ [0, 1], run at any duration
+The cubic swing (:mod:`~decart_kin.fast._swing`) is one path ``p(τ)``, τ = t / T ∈ [0, 1], run at any duration
 T: ``ṗ = p'/T``, ``p̈ = p''/T²``. The **reference motion** is the leg's joint path along it:
 
 * the hip pitch and the knee (and, on a leg with loops, the passive joints, which keep every loop closed)
   put the foot point on ``p(τ)`` (Gauss-Newton from the previous sample, residual < 1e-12 m);
-* every other joint follows the posture target of the controller (:class:`~decart_kin.fast.simulate.PostureTarget`):
+* every other joint follows the posture target of the controller (:class:`~decart_kin.fast._simulate.PostureTarget`):
   under ``start_foot=leg_tilt`` it stays at its neutral value, under ``flat`` it moves from its start to
   its end value with ``s(τ) = 3τ² − 2τ³``.
 

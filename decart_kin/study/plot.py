@@ -47,7 +47,7 @@ def _label(key: str) -> str:
     return f"{key} [{spec.unit}]" if spec else key
 
 
-#: Short names of the limits of :data:`decart_kin.fast.result.LimitKind`, for a map cell.
+#: Short names of the limits of :data:`decart_kin.fast.LimitKind`, for a map cell.
 _KIND_TAGS = {"torque": "τ", "velocity": "q̇", "motor_torque": "motor τ", "motor_velocity": "motor q̇"}
 
 

@@ -40,7 +40,7 @@ _INT, _BOOL, _STR, _FLOAT = "integer", "boolean", "string", "floating-point numb
 REQUIRED: dict[str, str] = {"index": _INT, "valid": _BOOL, "reason": _STR, "fast_decart_s": _FLOAT,
                             "fast_serial_s": _FLOAT, "ratio": _FLOAT, "leg_mass_kg": _FLOAT}
 
-#: Optional columns read when present: what limited each leg (:data:`decart_kin.fast.result.LimitKind`, a joint).
+#: Optional columns read when present: what limited each leg (:data:`decart_kin.fast.LimitKind`, a joint).
 LIMIT_COLUMNS: dict[str, str] = {f"limiting_{leg}_{part}": _STR for leg in ("decart", "serial")
                                  for part in ("kind", "joint")}
 _LIMIT_KINDS = ("torque", "velocity", "motor_torque", "motor_velocity", "none")

@@ -1,6 +1,6 @@
 """Input to a running walk: what a live caller (the explorer's Walk tab) changes while it walks.
 
-:func:`decart_kin.walk.simulate` polls its ``live`` callable with the simulated time at every
+:func:`decart_kin.walk._simulate` polls its ``live`` callable with the simulated time at every
 control step; a returned :class:`LiveInput` applies at once.
 """
 

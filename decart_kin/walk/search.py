@@ -17,7 +17,7 @@ fails, the search found nothing (``max_* = None``); if its high end passes, the 
 and ``limited_by`` says the bracket limited it. Either is a result, not an error. A pass above the
 smallest fail (success not monotone in the value) is reported in ``non_monotone``.
 
-Trials run on the study's backends (:mod:`decart_kin.study.execute`: a local process pool or Dask), or
+Trials run on the study's backends (:mod:`decart_kin.study._execute`: a local process pool or Dask), or
 in this process (:class:`Inline`: a server job, tests).
 """
 
@@ -141,13 +141,13 @@ class SearchSpec:
 
         Given ``trial_s``: that. Otherwise a push trial lasts :attr:`length_s`, and a max-speed trial at
         least twice as long as the controller's speed ramp (its settling time plus speed / ramp
-        acceleration, :mod:`decart_kin.walk.simulate`), rounded up to 0.5 s, and at least
+        acceleration, :mod:`decart_kin.walk._simulate`), rounded up to 0.5 s, and at least
         :attr:`length_s`: the steady window (the last half) then never holds the ramp.
         """
         if self.trial_s is not None or self.kind != "max-speed":
             return self.length_s
+        from ._simulate import SETTLE_S
         from .alip import GaitParams
-        from .simulate import SETTLE_S
 
         ramp_end = SETTLE_S + value / GaitParams().accel_mps2
         return max(self.length_s, math.ceil(2 * ramp_end * 2 - 1e-9) / 2)
@@ -366,7 +366,7 @@ def find(ref: RobotRef, spec: SearchSpec, backend: Any = None, trial: Trial = ru
     Args:
         ref: the robot (built once in every worker).
         spec: what to search.
-        backend: a :mod:`decart_kin.study.execute` backend (pool, Dask) or :class:`Inline` (default: Inline(1)).
+        backend: a :mod:`decart_kin.study._execute` backend (pool, Dask) or :class:`Inline` (default: Inline(1)).
         trial: the trial function, picklable for a pool (tests pass a deterministic fake).
         progress: called with (fraction of the worst-case trial count, message) after every trial.
         bar: show a tqdm progress bar on stderr.

@@ -1,4 +1,4 @@
-"""The live walk's worker process: one :func:`decart_kin.walk.simulate` run, its frames through a queue.
+"""The live walk's worker process: one :func:`decart_kin.walk._simulate` run, its frames through a queue.
 
 The simulation's CPU work never runs in the server's process (it would stall every other tab's
 callbacks): :class:`WalkProcess` starts a *spawned* process (:data:`CONTEXT`) that builds the robot,
@@ -277,8 +277,8 @@ def _walk(request: WalkRequest, out: Any, conn: Any) -> None:
 
     from decart_kin.errors import Cancelled
     from decart_kin.walk import simulate
+    from decart_kin.walk._simulate import build_plant
     from decart_kin.walk.config import RobotRef, Terrain, WalkConfig
-    from decart_kin.walk.simulate import build_plant
 
     cmds = _Commands(conn)
     robot = RobotRef(name=request.robot, design_toml=request.design_toml).build()

@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 
 from ..design import Design
-from .build import ROD_LINKAGE_MASS_KG, Variant, biped_spec, check_variant
-from .options import BipedOptions
-from .robot import WalkingRobot, decart_robot
+from ._build import ROD_LINKAGE_MASS_KG, Variant, biped_spec, check_variant
+from ._options import BipedOptions
+from ._robot import WalkingRobot, decart_robot
 
 
 def static_torques(robot: WalkingRobot, q: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:

@@ -41,7 +41,7 @@ from ..mjcf import LOOPS
 from ..mjcf.sim import assembled_qpos
 from ..rods import LinkageCore, linkage_core, working_range
 from ..rods._geometry import SIGNS
-from .build import (
+from ._build import (
     ROOT_JOINT,
     SIDES,
     SOLE,
@@ -51,7 +51,7 @@ from .build import (
     check_variant,
     foot_corners,
 )
-from .options import BipedOptions
+from ._options import BipedOptions
 
 
 def mj_free_to_pin(qpos7: np.ndarray, qvel6: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -274,7 +274,7 @@ class BipedFactory:
     options: BipedOptions
 
     def __call__(self) -> mujoco.MjSpec:
-        """The plant's MjSpec (:func:`~decart_kin.biped.build.biped_spec` with ``floor=False``)."""
+        """The plant's MjSpec (:func:`~decart_kin.biped._build.biped_spec` with ``floor=False``)."""
         return biped_spec(_design_of(self.design_toml), self.variant, self.options, floor=False)
 
 

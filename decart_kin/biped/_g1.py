@@ -1,4 +1,4 @@
-"""The Unitree G1 (29-dof rev 1.0 URDF) as a :class:`~decart_kin.biped.robot.WalkingRobot`, arms and waist held.
+"""The Unitree G1 (29-dof rev 1.0 URDF) as a :class:`~decart_kin.biped._robot.WalkingRobot`, arms and waist held.
 
 The same controller is run on a peer so that the figures are not a controller tuned to one leg
 (walking issue, item 4). The G1's URDF lives in ``../shared/peers/g1`` and is read from there, never
@@ -12,7 +12,7 @@ stripped. What is left for contact is what the URDF itself gives the feet: four 
 * The plant: MuJoCo's URDF import of the same file with the waist and arm joints made fixed
   (welded), a free joint ``root`` on the pelvis, one ``<motor>`` per leg joint (named like the
   joint, force range = the URDF's effort), only the foot spheres colliding (friction and
-  contact priority as the DecARt biped's, :class:`~decart_kin.biped.options.BipedOptions`), and
+  contact priority as the DecARt biped's, :class:`~decart_kin.biped._options.BipedOptions`), and
   the DecARt plant's integrator and solver settings.
 """
 
@@ -29,9 +29,9 @@ from lxml import etree
 from ..errors import DecartError, InvalidInput
 from ..mjcf._build import SOLVER_ITERATIONS, SOLVER_TOLERANCE
 from ..urdf import read_limited
-from .build import ROOT_JOINT
-from .options import BipedOptions
-from .robot import WalkingRobot
+from ._build import ROOT_JOINT
+from ._options import BipedOptions
+from ._robot import WalkingRobot
 
 #: The twelve leg joints the controller drives, per leg in chain order.
 G1_LEG_JOINTS: Final = tuple(

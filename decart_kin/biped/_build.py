@@ -25,7 +25,7 @@ cranks, phases and foot points). So the mirror image of the left leg about the r
   mirrored: they carry no mass.
 
 **Feet**: the foot box takes no part in contacts; four spheres at its corners do (radius,
-friction: :class:`~decart_kin.biped.options.BipedOptions`), contact priority 1 so their
+friction: :class:`~decart_kin.biped._options.BipedOptions`), contact priority 1 so their
 friction wins over the ground's. ``floor=True`` adds a plane at z = 0.
 
 **URDF** (:func:`biped_urdf_bytes`): the same torso, arms and two prefixed legs with their
@@ -50,7 +50,7 @@ from ..mjcf import build_spec
 from ..mjcf._linkage import PIVOT_MASS_KG, ROD_BODIES, ROD_MASS_KG
 from ..rods import MOTOR_NAMES
 from ..urdf import build_robot, urdf_bytes
-from .options import BipedOptions
+from ._options import BipedOptions
 
 Variant = Literal["decart", "serial"]
 VARIANTS: Final = ("decart", "serial")
