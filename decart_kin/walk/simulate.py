@@ -8,7 +8,8 @@ plant through ``robot.state`` (Pinocchio q, v of the independent joints), plans 
 torques through ``robot.ctrl`` (the ankle motors through the rods' ``motor_map``).
 
 Gait (:class:`WalkController`): at speed 0 the robot stands on both feet, its CoM held over the
-middle of the feet. Otherwise it stands for :data:`SETTLE_S`, then walks: single-support steps of
+middle of the feet. Otherwise it stands for :data:`SETTLE_S` (swinging its CoM onto the ALIP's lateral
+orbit in the last :data:`SHIFT_S`), then walks: single-support steps of
 the planner's step time, each ending in a short double support (:data:`DOUBLE_SUPPORT_S`) in which
 the leaving foot is unloaded; the swing foot lands where the deadbeat ALIP law places it (replanned
 every control step until :data:`FREEZE_PHASE` of the swing); a foot that touches the ground after
@@ -45,7 +46,9 @@ from .wbc import SIDES, WbcParams, WbcReference, WholeBodyQP
 #: this 2-core machine (bench/walk_bench.py); the gait is the same at either rate.
 CONTROL_HZ: Final = 500.0
 #: Standing time before the first step [s].
-SETTLE_S: Final = 0.5
+SETTLE_S: Final = 0.8
+#: The last part of SETTLE_S in which the CoM is swung onto the lateral ALIP orbit (``_shift_reference``) [s].
+SHIFT_S: Final = 0.5
 #: Double support at the end of each step [s] (the leaving foot's normal force ramps to zero).
 DOUBLE_SUPPORT_S: Final = 0.01
 #: Swing phase after which the foot target is no longer replanned.
@@ -171,6 +174,8 @@ class WalkController:
             self._start_step("left", t)
         ref = WbcReference(stance=(True, True), com_pos=self.home.copy(), com_vel=np.zeros(3),
                            com_acc=np.zeros(3), torso_R=self._yaw_R(), q_joints=self.q_post)
+        if self.speed > 0 and st.stance is None and t >= SETTLE_S - SHIFT_S:
+            self._shift_reference(ref, t - (SETTLE_S - SHIFT_S))
         if st.stance is not None:
             self._walk_reference(ref, speed, feet_force)
         self.motor_map = self.robot.motor_map(q)
@@ -181,6 +186,28 @@ class WalkController:
             return self.last_tau, False
         self.last_tau = sol.tau
         return sol.tau, True
+
+    def _shift_reference(self, ref: WbcReference, t: float) -> None:
+        """The lateral start: in double support, a quintic CoM path that ends on the ALIP's periodic orbit.
+
+        The first step (left stance) starts from the middle of the feet; the orbit wants the CoM there moving
+        toward the left foot at (W/2) ω tanh(ωT/2), accelerating away from it at ω² W/2 (W the feet's
+        lateral distance, T the step time). Without it the first step starts at rest and falls outward.
+        """
+        home = self.home
+        if home is None:  # pragma: no cover - set on the first step
+            return
+        pl = self._contact_point("left")[:2]
+        pr = self._contact_point("right")[:2]
+        half = 0.5 * abs(pl[1] - pr[1])
+        w = self.model.omega
+        T = self.gait.step_time(0.0)
+        v1 = half * w * math.tanh(0.5 * w * T)
+        a1 = -w * w * half
+        y, dy, ddy = _quintic(t, SHIFT_S, 0.0, v1, a1)
+        ref.com_pos = np.array([home[0], home[1] + y, home[2]])
+        ref.com_vel = np.array([0.0, dy, 0.0])
+        ref.com_acc = np.array([0.0, ddy, 0.0])
 
     def _start_step(self, stance: Side, t: float) -> None:
         st = self.state
@@ -266,6 +293,15 @@ class WalkController:
             ref.cop_weight = COP_WEIGHT
             ref.cop_point = {stance: p + R @ self.corner_mid}
             ref.com_weight = (COM_XY_WEIGHT, COM_XY_WEIGHT, 1.0)
+
+
+def _quintic(t: float, T: float, y1: float, v1: float, a1: float) -> tuple[float, float, float]:
+    """A quintic from (0, 0, 0) at 0 to (y1, v1, a1) (position, velocity, acceleration) at T; its value at t."""
+    t = min(max(t, 0.0), T)
+    M = np.array([[T**3, T**4, T**5], [3 * T**2, 4 * T**3, 5 * T**4], [6 * T, 12 * T**2, 20 * T**3]])
+    c3, c4, c5 = np.linalg.solve(M, np.array([y1, v1, a1]))
+    return (float(c3 * t**3 + c4 * t**4 + c5 * t**5), float(3 * c3 * t**2 + 4 * c4 * t**3 + 5 * c5 * t**4),
+            float(6 * c3 * t + 12 * c4 * t**2 + 20 * c5 * t**3))
 
 
 def _ground_lift(model: Any, data: Any, skip_geom: int) -> float:
