@@ -115,7 +115,7 @@ def footsteps(rec, path: Path) -> Path:
     hx, hy = robot.foot_half_size
     steps = rec.arrays["footsteps"].reshape(-1, 3)
     com = rec.arrays["com"]
-    fig, ax = plt.subplots(figsize=(9, 2.8), dpi=130)
+    fig, ax = plt.subplots(figsize=(10, 3.4), dpi=130)
     for k, (x, y, _z) in enumerate(steps):
         ax.add_patch(Rectangle((x - hx, y - hy), 2 * hx, 2 * hy, fill=False, lw=0.8,
                                color="tab:blue" if k % 2 == 0 else "tab:orange"))
@@ -123,9 +123,11 @@ def footsteps(rec, path: Path) -> Path:
         if k % 5 == 0:
             ax.annotate(str(k), (x, y), fontsize=5, xytext=(0, 4), textcoords="offset points")
     ax.plot(com[:, 0], com[:, 1], lw=0.8, color="tab:green", label="CoM")
-    ax.set_aspect("equal")
+    span = float(np.ptp(steps[:, 0])) if len(steps) else 1.0
+    stretch = max(1.0, round(span / 3.0))  # y stretched so a long walk stays readable
+    ax.set_aspect(stretch)
     ax.set_xlabel("x [m] (forward)")
-    ax.set_ylabel("y [m] (left)")
+    ax.set_ylabel("y [m] (left)" + (f", stretched {stretch:g}x" if stretch > 1 else ""))
     ax.legend(fontsize=7, loc="upper left")
     ax.set_title(f"{ref.label()}: {len(steps)} footsteps from above (touch-downs in turn blue, orange; every 5th numbered)", fontsize=9)
     fig.tight_layout()
