@@ -48,7 +48,7 @@ SEARCHES: dict[str, tuple[str, dict[str, Any]]] = {
 #: The design authors' figures for DecARt (the walking issue): speeds [m/s] and pushes for 200 ms [N].
 AUTHORS = {"flat": 2.2, "rough": 0.8, "sagittal": 95.0, "lateral": 50.0}
 #: Wall-clock figures left out of the committed JSON (they differ run to run).
-WALL_KEYS = ("wall_s", "real_time_factor", "elapsed_s")
+WALL_KEYS = ("wall_s", "cpu_s", "real_time_factor", "elapsed_s")
 BEGIN, END = "<!-- walk-table:begin -->", "<!-- walk-table:end -->"
 
 
@@ -237,10 +237,12 @@ def main(argv: list[str] | None = None) -> int:
                 js = res.to_json()
                 row["searches"][key] = _strip(js)
                 trial_wall = max((t["wall_s"] for t in js["trials"]), default=0.0)
+                cpu = sum(t.get("cpu_s", 0.0) for t in js["trials"])
                 timings.append((name, key, res.elapsed_s, len(res.trials), trial_wall))
                 found = js.get("max_speed_mps", js.get("max_push_n"))
                 print(f"{LABELS[name]:8s} {key:8s} found {found} {res.unit} in {res.elapsed_s:.1f} s wall "
-                      f"({len(res.trials)} trials on {args.workers} workers; longest trial {trial_wall:.1f} s; "
+                      f"({len(res.trials)} trials on {args.workers} workers, {cpu:.0f} s CPU in all; longest trial "
+                      f"{trial_wall:.1f} s; "
                       f"limited by: {res.limited_by})", flush=True)
                 out.mkdir(parents=True, exist_ok=True)
                 json_path.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")

@@ -229,10 +229,12 @@ def run_trial(ref: RobotRef, spec: SearchSpec, value: float, progress: Callable[
     """One trial of ``spec`` at ``value`` (in a worker): a fresh seeded simulation, judged; a JSON-ready dict."""
     from . import simulate
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     config = spec.config(value)
     result = simulate(robot_of(ref), config, progress=progress, cancel=cancel)
-    return trial_row(spec, value, config, result, time.perf_counter() - t0)
+    row = trial_row(spec, value, config, result, time.perf_counter() - t0)
+    row["cpu_s"] = round(time.process_time() - c0, 3)  # this process's CPU time: the trial's cost on a free core
+    return row
 
 
 def trial_row(spec: SearchSpec, value: float, config: WalkConfig, result: WalkResult, wall_s: float) -> dict[str, Any]:
