@@ -517,12 +517,16 @@ class WholeBodyQP:
         K[:n, :n] = pb.H
         K[:n, n:] = G.T
         K[n:, :n] = G
+        rhs_all = np.concatenate([-pb.g, *rhs])
         try:
-            sol = np.linalg.solve(K, np.concatenate([-pb.g, *rhs]))
+            sol = np.linalg.solve(K, rhs_all)
+            bad = not np.all(np.isfinite(sol)) or np.abs(K @ sol - rhs_all).max() > 1e-8 * (1 + np.abs(rhs_all).max())
         except np.linalg.LinAlgError:
-            return None, None, act, None
-        if not np.all(np.isfinite(sol)):
-            return None, None, act, None
+            bad = True
+        if bad:  # dependent held rows (e.g. a corner of a friction pyramid): the least-squares KKT point
+            sol = np.linalg.lstsq(K, rhs_all, rcond=1e-12)[0]
+            if not np.all(np.isfinite(sol)) or np.abs(K @ sol - rhs_all).max() > 1e-7 * (1 + np.abs(rhs_all).max()):
+                return None, None, act, None
         # KKT: H x + g + Gᵀ λ = 0: a lower bound holds back with λ <= 0, an upper one with λ >= 0
         ne = pb.A.shape[0]
         lam = sol[n + ne: n + ne + act.size]
