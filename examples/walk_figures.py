@@ -129,7 +129,8 @@ def footsteps(rec, path: Path) -> Path:
     ax.set_xlabel("x [m] (forward)")
     ax.set_ylabel("y [m] (left)" + (f", stretched {stretch:g}x" if stretch > 1 else ""))
     ax.legend(fontsize=7, loc="upper left")
-    ax.set_title(f"{ref.label()}: {len(steps)} footsteps from above (touch-downs in turn blue, orange; every 5th numbered)", fontsize=9)
+    ax.set_title(f"{ref.label()}: {len(steps)} footsteps from above "
+                 "(touch-downs in turn blue, orange; every 5th numbered)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
