@@ -80,7 +80,7 @@ CASES = [
     (_negative_mass, r"link 'thigh': mass -2.5 kg must be positive"),
     (_duplicate_link, r"link 'thigh': the name is used twice"),
     (_duplicate_joint, r"joint 'sole_joint': the name is used twice"),
-    (_foo_comment, r"decart-design comment.*\n.*foo: a top-level value must be a table"),
+    (_foo_comment, r"decart-design comment.*foo: a top-level value must be a table"),
 ]
 
 
