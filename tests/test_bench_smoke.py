@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import subprocess
 import sys
 
@@ -16,8 +17,11 @@ from tests.conftest import REPO
 
 
 def _last_json(args: list[str], timeout_s: float = 240) -> dict:
+    # the checkout's packages first: a script's sys.path starts at bench/, where an installed copy would win
+    path = os.pathsep.join(p for p in (str(REPO), os.environ.get("PYTHONPATH", "")) if p)
+    env = {**os.environ, "PYTHONPATH": path}
     out = subprocess.run(
-        [sys.executable, *args], cwd=REPO, capture_output=True, text=True, timeout=timeout_s, check=True
+        [sys.executable, *args], cwd=REPO, capture_output=True, text=True, timeout=timeout_s, check=True, env=env
     ).stdout
     return json.loads(out.strip().splitlines()[-1])
 
