@@ -72,8 +72,10 @@ class ClientGuard:
             pass
 
     # -- uploads -----------------------------------------------------------------------------------------
-    def upload_start(self, message: _messages.FileTransferStartUpload) -> None:
+    def upload_start(self, message: _messages.FileTransferStartUpload, gui: Any) -> None:
         """Refuse an upload that declares too much, an impossible part count, or one too many at once."""
+        if gui._gui_input_handle_from_uuid.get(message.source_component_uuid) is None:
+            raise Refused("an upload to no upload button of this tab")
         size, parts = message.size_bytes, message.part_count
         if not isinstance(size, int) or not isinstance(parts, int) or isinstance(size, bool):
             raise Refused("an upload without a whole size and part count")
@@ -83,6 +85,8 @@ class ClientGuard:
             raise Refused(f"an upload of {size} bytes in {parts} parts; at most {MAX_UPLOAD_PARTS} parts, each "
                           f"at least 1 byte")
         with self._lock:
+            for stale in [t for t in self.uploads if t not in gui._current_file_upload_states]:
+                del self.uploads[stale]  # viser finished or dropped it (e.g. its button was removed)
             if len(self.uploads) >= MAX_OPEN_UPLOADS:
                 raise Refused(f"more than {MAX_OPEN_UPLOADS} uploads at once")
             if parts:
@@ -210,7 +214,7 @@ def guard_client(client: viser.ClientHandle) -> ClientGuard:
     conn = client._websock_connection
     gui = client.gui
     checks: dict[type, tuple[str, Callable[[Any], None]]] = {
-        _messages.FileTransferStartUpload: ("upload", guard.upload_start),
+        _messages.FileTransferStartUpload: ("upload", lambda m: guard.upload_start(m, gui)),
         _messages.FileTransferPart: ("upload", lambda m: guard.upload_part(m, gui)),
         _messages.GuiUpdateMessage: ("GUI input", lambda m: guard.gui_update(m, gui)),
         _messages.ViewerCameraMessage: ("camera", guard.camera),

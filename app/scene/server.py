@@ -149,6 +149,8 @@ class ExplorerScene:
         return self
 
     def _connect(self, client: viser.ClientHandle) -> None:
+        if not self._connected(client):  # gone before its turn on the thread pool: build nothing
+            return
         guard = guard_client(client)  # before any input exists: every upload, GUI value and camera pose is checked
         client.camera.position = CAMERA_POSITION
         client.camera.look_at = CAMERA_LOOK_AT
