@@ -13,7 +13,9 @@ not changed) before any of the tab's inputs exist:
 * **GUI inputs**: a message may set only ``value``, of the input's own kind: a finite number (within the
   input's min/max), a bool, a string of at most :data:`MAX_TEXT_CHARS` characters (one of the options for
   a dropdown), a tuple of the input's length;
-* **camera**: every number of a camera message finite.
+* **camera**: every number of a camera message finite;
+* **any other message** (scene clicks, pointer rays, drags, gizmos, forms): every field None, a bool, a
+  short string, a finite number or a short list of those.
 
 A refused message is dropped: the tab is told (a notification) and the log gets one line, each at most
 once per kind and client per :data:`NOTICE_EVERY_S`.
@@ -139,6 +141,32 @@ class ClientGuard:
             if not all(_finite_number(v) for v in values):
                 raise Refused(f"a camera pose whose {name} is not finite")
 
+    @staticmethod
+    def fields(message: Any) -> None:
+        """Refuse a scene message (click, pointer, drag, gizmo, ...) with a field no browser sends.
+
+        Every field must be None, a bool, a string of at most :data:`MAX_TEXT_CHARS` characters, a
+        finite number of magnitude at most :data:`MAX_NUMBER`, or a short list of those (a ray through
+        NaN made a click on the study map raise in its handler).
+        """
+        import dataclasses
+
+        for f in dataclasses.fields(message):
+            if not _plain(getattr(message, f.name, None)):
+                raise Refused(f"a {type(message).__name__} whose {f.name} is not a finite number, text or list")
+
+
+def _plain(v: object, depth: int = 0) -> bool:
+    if v is None or isinstance(v, bool):
+        return True
+    if isinstance(v, str):
+        return len(v) <= MAX_TEXT_CHARS
+    if isinstance(v, int | float):
+        return _finite_number(v)
+    if isinstance(v, list | tuple):
+        return depth < 3 and len(v) <= 64 and all(_plain(x, depth + 1) for x in v)
+    return False
+
 
 def _finite_number(v: object) -> bool:
     return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) and abs(v) <= MAX_NUMBER
@@ -220,7 +248,8 @@ def guard_client(client: viser.ClientHandle) -> ClientGuard:
         _messages.ViewerCameraMessage: ("camera", guard.camera),
     }
     handlers = conn._incoming_handlers
-    for cls, (kind, check) in checks.items():
+    for cls in list(handlers):
+        kind, check = checks.get(cls, ("scene input", guard.fields))
         handlers[cls] = [_wrap(guard, kind, check, cb) for cb in handlers.get(cls, [])]
     return guard
 

@@ -214,3 +214,27 @@ def test_a_camera_pose_with_nan_is_refused(scene):
     assert "NaN" not in r.text and "Infinity" not in r.text, r.text[:300]
     assert all(math.isfinite(v) for v in tab.session.target.camera.position)
     ws.close()
+
+
+def test_scene_messages_with_nan_are_refused_and_plain_ones_pass(scene):
+    scene, _client = scene
+    ws, tab = _open_tab(scene)
+    guard = scene._guards[tab.session.target.client_id]
+    before = guard.refused
+    bad = [
+        _raw("SceneNodeClickMessage", name="/study_map", instance_index=None, ray_origin=[math.nan, 0.0, 0.0],
+             ray_direction=[0.0, 0.0, -1.0], screen_pos=[0.5, 0.5], modifier=None, owner=""),
+        _raw("SceneNodeClickMessage", name="/study_map", instance_index=10**18, ray_origin=[0.0, 0.0, 1.0],
+             ray_direction=[0.0, 0.0, -1.0], screen_pos=[0.5, 0.5], modifier=None, owner=""),
+        _raw("TransformControlsUpdateMessage", name="/target", wxyz=[1.0, 0.0, 0.0, math.inf],
+             position=[0.0, 0.0, 0.0], owner=""),
+        _raw("GuiButtonHoldMessage", uuid="x" * 100_000, frequency=1.0),
+    ]
+    for m in bad:
+        ws.send(m)
+    _wait(lambda: guard.refused >= before + len(bad), timeout_s=30, what="the scene messages refused")
+    ws.send(_raw("SceneNodeClickMessage", name="/nothing", instance_index=None, ray_origin=[0.0, 0.0, 1.0],
+                 ray_direction=[0.0, 0.0, -1.0], screen_pos=[0.5, 0.5], modifier=None, owner=""))
+    time.sleep(0.5)
+    assert guard.refused == before + len(bad)  # a plain click is not refused
+    ws.close()
