@@ -10,9 +10,10 @@ not changed) before any of the tab's inputs exist:
 * **uploads**: a declared size over :data:`MAX_UPLOAD_BYTES`, a part count that cannot match it, or more than
   :data:`MAX_OPEN_UPLOADS` transfers open at once is refused at the start; the bytes of each transfer are
   counted as they arrive and a transfer sending more than it declared is dropped (its buffered parts freed);
-* **GUI inputs**: a message may set only ``value``, of the input's own kind: a finite number (within the
-  input's min/max), a bool, a string of at most :data:`MAX_TEXT_CHARS` characters (one of the options for
-  a dropdown), a tuple of the input's length;
+* **GUI inputs**: a message may set only ``value``, of the input's own kind: a finite number (of magnitude
+  at most :data:`MAX_NUMBER`; the input's own range is the panel's to apply, as it clamps and says so),
+  a bool, a string of at most :data:`MAX_TEXT_CHARS` characters (one of the options for a dropdown), a
+  tuple of the input's length;
 * **camera**: every number of a camera message finite;
 * **any other message** (scene clicks, pointer rays, drags, gizmos, forms): every field None, a bool, a
   short string, a finite number or a short list of those.
@@ -178,11 +179,8 @@ def check_value(label: str, current: object, new: object, props: object) -> None
         if not isinstance(new, bool):
             raise Refused(f"{label}: {_show(new)} is not true or false")
     elif isinstance(current, int | float):
-        if not _finite_number(new):
-            raise Refused(f"{label}: {_show(new)} is not a finite number")
-        lo, hi = getattr(props, "min", None), getattr(props, "max", None)
-        if (_finite_number(lo) and new < lo) or (_finite_number(hi) and new > hi):  # type: ignore[operator]
-            raise Refused(f"{label}: {new!r} is outside [{lo}, {hi}]")
+        if not _finite_number(new):  # the input's own range is the panel's to apply: it clamps and says so
+            raise Refused(f"{label}: {_show(new)} is not a finite number of magnitude at most {MAX_NUMBER:g}")
     elif isinstance(current, str):
         if not isinstance(new, str):
             raise Refused(f"{label}: {_show(new)} is not text")
