@@ -10,10 +10,13 @@ not changed) before any of the tab's inputs exist:
 * **uploads**: a declared size over :data:`MAX_UPLOAD_BYTES`, a part count that cannot match it, or more than
   :data:`MAX_OPEN_UPLOADS` transfers open at once is refused at the start; the bytes of each transfer are
   counted as they arrive and a transfer sending more than it declared is dropped (its buffered parts freed);
-* **GUI inputs**: a message may set only ``value``, of the input's own kind: a finite number (within the
-  input's min/max), a bool, a string of at most :data:`MAX_TEXT_CHARS` characters (one of the options for
-  a dropdown), a tuple of the input's length;
-* **camera**: every number of a camera message finite.
+* **GUI inputs**: a message may set only ``value``, of the input's own kind: a finite number (of magnitude
+  at most :data:`MAX_NUMBER`; the input's own range is the panel's to apply, as it clamps and says so),
+  a bool, a string of at most :data:`MAX_TEXT_CHARS` characters (one of the options for a dropdown), a
+  tuple of the input's length;
+* **camera**: every number of a camera message finite;
+* **any other message** (scene clicks, pointer rays, drags, gizmos, forms): every field None, a bool, a
+  short string, a finite number or a short list of those.
 
 A refused message is dropped: the tab is told (a notification) and the log gets one line, each at most
 once per kind and client per :data:`NOTICE_EVERY_S`.
@@ -72,8 +75,10 @@ class ClientGuard:
             pass
 
     # -- uploads -----------------------------------------------------------------------------------------
-    def upload_start(self, message: _messages.FileTransferStartUpload) -> None:
+    def upload_start(self, message: _messages.FileTransferStartUpload, gui: Any) -> None:
         """Refuse an upload that declares too much, an impossible part count, or one too many at once."""
+        if gui._gui_input_handle_from_uuid.get(message.source_component_uuid) is None:
+            raise Refused("an upload to no upload button of this tab")
         size, parts = message.size_bytes, message.part_count
         if not isinstance(size, int) or not isinstance(parts, int) or isinstance(size, bool):
             raise Refused("an upload without a whole size and part count")
@@ -83,6 +88,8 @@ class ClientGuard:
             raise Refused(f"an upload of {size} bytes in {parts} parts; at most {MAX_UPLOAD_PARTS} parts, each "
                           f"at least 1 byte")
         with self._lock:
+            for stale in [t for t in self.uploads if t not in gui._current_file_upload_states]:
+                del self.uploads[stale]  # viser finished or dropped it (e.g. its button was removed)
             if len(self.uploads) >= MAX_OPEN_UPLOADS:
                 raise Refused(f"more than {MAX_OPEN_UPLOADS} uploads at once")
             if parts:
@@ -135,6 +142,32 @@ class ClientGuard:
             if not all(_finite_number(v) for v in values):
                 raise Refused(f"a camera pose whose {name} is not finite")
 
+    @staticmethod
+    def fields(message: Any) -> None:
+        """Refuse a scene message (click, pointer, drag, gizmo, ...) with a field no browser sends.
+
+        Every field must be None, a bool, a string of at most :data:`MAX_TEXT_CHARS` characters, a
+        finite number of magnitude at most :data:`MAX_NUMBER`, or a short list of those (a ray through
+        NaN made a click on the study map raise in its handler).
+        """
+        import dataclasses
+
+        for f in dataclasses.fields(message):
+            if not _plain(getattr(message, f.name, None)):
+                raise Refused(f"a {type(message).__name__} whose {f.name} is not a finite number, text or list")
+
+
+def _plain(v: object, depth: int = 0) -> bool:
+    if v is None or isinstance(v, bool):
+        return True
+    if isinstance(v, str):
+        return len(v) <= MAX_TEXT_CHARS
+    if isinstance(v, int | float):
+        return _finite_number(v)
+    if isinstance(v, list | tuple):
+        return depth < 3 and len(v) <= 64 and all(_plain(x, depth + 1) for x in v)
+    return False
+
 
 def _finite_number(v: object) -> bool:
     return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v) and abs(v) <= MAX_NUMBER
@@ -146,11 +179,8 @@ def check_value(label: str, current: object, new: object, props: object) -> None
         if not isinstance(new, bool):
             raise Refused(f"{label}: {_show(new)} is not true or false")
     elif isinstance(current, int | float):
-        if not _finite_number(new):
-            raise Refused(f"{label}: {_show(new)} is not a finite number")
-        lo, hi = getattr(props, "min", None), getattr(props, "max", None)
-        if (_finite_number(lo) and new < lo) or (_finite_number(hi) and new > hi):  # type: ignore[operator]
-            raise Refused(f"{label}: {new!r} is outside [{lo}, {hi}]")
+        if not _finite_number(new):  # the input's own range is the panel's to apply: it clamps and says so
+            raise Refused(f"{label}: {_show(new)} is not a finite number of magnitude at most {MAX_NUMBER:g}")
     elif isinstance(current, str):
         if not isinstance(new, str):
             raise Refused(f"{label}: {_show(new)} is not text")
@@ -210,13 +240,14 @@ def guard_client(client: viser.ClientHandle) -> ClientGuard:
     conn = client._websock_connection
     gui = client.gui
     checks: dict[type, tuple[str, Callable[[Any], None]]] = {
-        _messages.FileTransferStartUpload: ("upload", guard.upload_start),
+        _messages.FileTransferStartUpload: ("upload", lambda m: guard.upload_start(m, gui)),
         _messages.FileTransferPart: ("upload", lambda m: guard.upload_part(m, gui)),
         _messages.GuiUpdateMessage: ("GUI input", lambda m: guard.gui_update(m, gui)),
         _messages.ViewerCameraMessage: ("camera", guard.camera),
     }
     handlers = conn._incoming_handlers
-    for cls, (kind, check) in checks.items():
+    for cls in list(handlers):
+        kind, check = checks.get(cls, ("scene input", guard.fields))
         handlers[cls] = [_wrap(guard, kind, check, cb) for cb in handlers.get(cls, [])]
     return guard
 
