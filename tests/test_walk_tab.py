@@ -142,12 +142,14 @@ def test_the_charts_cursor_is_a_vertical_line_at_the_drawn_time():
         t = k / 30
         h.add(t, 0.5, 0.4 + 0.001 * k, np.full(12, 0.1 * (k % 10)), 1e-5 * k, 12)
     names = tuple(f"m{j}" for j in range(12))
-    d = chart_data(h, 1.0, names)
+    d = chart_data(h, 1.005, names)  # between two frames (at 1.0 s and 1.0333 s)
     x, cmd, spd, cursor = d["speed"]
     assert np.all(np.diff(x) >= 0)  # uPlot needs a sorted x column
-    i = np.flatnonzero(np.isfinite(cursor))
-    assert len(i) == 2 and np.all(x[i] == 1.0) and cursor[i[0]] == 0.0 and cursor[i[1]] > 0.5
-    assert spd[i[0]] == pytest.approx(0.4 + 0.001 * 30)  # the data series pass through the cursor unchanged
+    assert all(np.all(np.isfinite(c)) for k in d for c in d[k])  # a NaN blanks a uPlot chart
+    i = np.flatnonzero(x == 1.005)
+    assert len(i) == 2 and cursor[i[0]] == 0.0 and cursor[i[1]] > 0.5
+    assert np.all(np.delete(cursor, i[1]) == 0.0)  # on the floor elsewhere: one vertical line
+    assert spd[i[0]] == pytest.approx(0.4 + 0.001 * 30.15)  # the data series pass through the cursor unchanged
     assert len(d["torque"]) == 1 + 12 + 1 + 1  # x, each motor, the limit line, the cursor
     d_late = chart_data(h, 1.9, names)
     assert d_late["speed"][0][0] >= 1.9 - 12.0

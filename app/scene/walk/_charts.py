@@ -2,7 +2,8 @@
 
 Each chart shows the last :data:`WINDOW_S` of walking and a time cursor: a vertical line at the time
 drawn in the scene (two samples at that time, the data series repeating their value there, so the
-x column stays sorted).
+x column stays sorted; the cursor series lies on the chart's floor elsewhere). No NaN is sent: one
+NaN makes uPlot's auto range, and so the whole chart, blank (missing values are drawn as 0).
 """
 
 from __future__ import annotations
@@ -55,10 +56,11 @@ def _with_cursor(t: np.ndarray, cols: Sequence[np.ndarray], cursor_t: float,
     x = np.concatenate([t[:i], [cursor_t, cursor_t], t[i:]])
     out = [x]
     for c in cols:
-        v = float(np.interp(cursor_t, t, c)) if len(t) else np.nan
+        c = np.nan_to_num(np.asarray(c, float), nan=0.0)  # a NaN anywhere blanks uPlot's auto-ranged chart
+        v = float(np.interp(cursor_t, t, c)) if len(t) else 0.0
         out.append(np.concatenate([c[:i], [v, v], c[i:]]))
-    cur = np.full(len(x), np.nan)
-    cur[i], cur[i + 1] = lo, hi
+    cur = np.full(len(x), float(lo))  # the cursor: a spike from the chart's floor up at the time drawn
+    cur[i + 1] = hi
     out.append(cur)
     return tuple(out)
 
@@ -92,7 +94,7 @@ class WalkCharts:
         """Add the charts (empty until the first frames)."""
         self.motor_names = tuple(motor_names)
         empty = chart_data(WalkHistory(), 0.0, self.motor_names)
-        x_scale = {"x": {"time": False, "auto": True}}
+        x_scale = {"x": {"time": False, "auto": True}, "y": {"auto": True}}
         self.speed = gui.add_uplot(empty["speed"], (
             {"label": "t [s]"},
             {"label": "commanded [m/s]", "stroke": "#868e96", "width": 2, "dash": [6, 4]},
