@@ -2,8 +2,8 @@
 
 Usage: ``python bench/walk_stream.py [--duration S] [--speed V]``. Starts ``decart serve`` on a free
 loopback port, opens the explorer in headless chromium (Debian's), starts a walk on the Walk tab and
-counts, while it runs, the frames the page applies (each frame's atomic batch sets the 3D label
-"t = ... s  x = ... m", a DOM element: every new text the page shows is one frame drawn by the browser),
+counts, while it runs, the frames the page applies (each frame's atomic batch sets the tab's status
+line "t = 1.234 s · torso x = ...", DOM text: every new time the page shows is one frame it applied),
 beside the server's own figures (``GET /api/scene``: poses sent per second, the real-time factor
 measured on the worker's clocks). Baseline in the same run: the same ``simulate()`` alone in a spawned
 process with no frames drawn; the ratio of the two real-time factors is what the streaming costs.
@@ -85,12 +85,12 @@ def stream(speed: float, duration: float) -> dict[str, Any]:
             box = number_box(pg, "Walk speed")
             type_into(box, f"{speed:g}")
             box.press("Enter")
-            # every frame's batch sets the 3D label "t = ... s   x = ... m" (a DOM element): each new text the
-            # page shows is one frame applied by the browser
+            # every frame's batch sets the status line "walking · t = 1.234 s · torso x = ..." (DOM text, in
+            # the same atomic batch as the pose): each new simulated time the page shows is one frame applied
             pg.evaluate("""() => { window.__walkTexts = new Map();
-                new MutationObserver(ms => { for (const m of ms) { const txt = m.target.textContent || "";
-                  if (/^t = [0-9.]+ s\\s+x = /.test(txt.trim()) && !window.__walkTexts.has(txt))
-                    window.__walkTexts.set(txt, performance.now()); } })
+                new MutationObserver(ms => { for (const m of ms) {
+                  const hit = /t = ([0-9]+[.][0-9]{3}) s · torso x/.exec(m.target.textContent || "");
+                  if (hit && !window.__walkTexts.has(hit[1])) window.__walkTexts.set(hit[1], performance.now()); } })
                 .observe(document.body, {subtree: true, childList: true, characterData: true}); }""")
             pg.get_by_role("button", name="Start walk").click()
 

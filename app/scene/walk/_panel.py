@@ -500,7 +500,7 @@ class WalkPanel:
         rtf = self.rtf(r)
         pace = ("real time" if rtf is None or rtf >= 0.95 else
                 f"**slow motion ×{rtf:.2f}**: this machine simulates {rtf:.2f} s of walking per second")
-        lines = [f"**{self.state}** · t = {float(f.get('t', 0.0)):.2f} s · torso x = "
+        lines = [f"**{self.state}** · t = {float(f.get('t', 0.0)):.3f} s · torso x = "
                  f"{float(f.get('torso_pos', [0.0])[0]):.2f} m · speed {float(f.get('_speed', 0.0)):.2f} m/s "
                  f"(commanded {float(f.get('speed_cmd', 0.0)):.2f}) · {pace}"]
         for other in runners[1:]:
