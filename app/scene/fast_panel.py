@@ -124,8 +124,8 @@ class FastPanel:
         if not self.play.value:  # the note said to run FAST first: it has run
             main = e.results.get("DecARt")
             self.replay_note.content = (
-                f"FAST done (run {e.run}): tick **Play the FAST swing on the leg** to replay DecARt's "
-                f"{main.fast_s:.3f} s swing." if main is not None and main.fast_s is not None
+                f"FAST done (run {e.run}): DecARt's {main.fast_s:.3f} s swing is ready; tick the play box above "
+                "to replay it." if main is not None and main.fast_s is not None
                 else f"FAST run {e.run} found no passing swing of DecARt to play.")
 
     def _draw_charts(self) -> None:

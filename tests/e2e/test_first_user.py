@@ -257,7 +257,7 @@ def test_the_replay_note_follows_the_fast_run(page, server):
     page.get_by_role("button", name="Run FAST").click()
     visible_text(page, "FAST done").wait_for(timeout=120_000)
     fast = session_of(server, page)["fast"]["DecARt"]["fast_s"]
-    wait(lambda: f"to replay DecARt's {fast:.3f} s swing" in page.locator("body").inner_text(), "the replay note")
+    wait(lambda: f"DecARt's {fast:.3f} s swing is ready" in page.locator("body").inner_text(), "the replay note")
     assert not page.get_by_text("Run FAST, then play its swing").filter(visible=True).count()
 
 
