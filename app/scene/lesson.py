@@ -45,7 +45,7 @@ class LessonPanel:
         self.body = g.add_markdown("")
         self.fast_text = g.add_markdown("")  #: step 7: FAST of both legs for the tab's design (progress, then numbers)
         self.timeline = Timeline(s, "lesson")
-        self.chart_folder = g.add_folder("Chart", expand_by_default=True)
+        self.chart_folder = g.add_folder("Chart", expand_by_default=True, visible=False)  # shown with a chart
         self.chart: viser.GuiUplotHandle | None = None
         self.step = 0
         self.clip: ClipData | None = None
@@ -108,6 +108,7 @@ class LessonPanel:
         if self.chart is not None:
             self.chart.remove()
             self.chart = None
+        self.chart_folder.visible = False
 
     def _draw(self, k: int) -> None:
         """One clip sample: DecARt-S by an AnimationFrame event, then DecARt through the session's pose path."""
