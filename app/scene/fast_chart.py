@@ -28,6 +28,11 @@ QUANTITIES: dict[str, Quantity] = {
 }
 
 
+#: The line style in each series' legend label: uPlot's legend marker is a plain colour swatch, so a dashed
+#: and a solid line of one colour looked alike there.
+LINE_STYLE = {"pass": "── solid", "fail": "╌╌ dashed"}
+
+
 @dataclass(frozen=True)
 class UplotChart:
     """What ``gui.add_uplot`` takes: data columns (x first) and one series spec per column."""
@@ -73,11 +78,11 @@ def joint_chart(chart: LimitChart, kind: str) -> UplotChart:
             if tag == "fail":
                 style["dash"] = (6, 4)
             data.append(ratio)
-            series.append({"label": f"{jt.joint} T={trial.duration_s:.3f}s {tag}", **style})
+            series.append({"label": f"{jt.joint} T={trial.duration_s:.3f}s {tag} {LINE_STYLE[tag]}", **style})
             for a, b in spans:  # the saturated span, thick over the trace
                 sat = np.where((grid >= a - 1e-12) & (grid <= b + 1e-12), ratio, np.nan)
                 data.append(sat)
-                series.append({"label": f"{jt.joint} saturated ({tag})", "stroke": color, "width": 6})
+                series.append({"label": f"{jt.joint} saturated ({tag}) ━ thick", "stroke": color, "width": 6})
     title, _ = QUANTITIES[kind]
     return UplotChart(f"{chart.leg}: {title}", tuple(data), tuple(series))
 
@@ -94,7 +99,7 @@ def error_chart(chart: LimitChart) -> UplotChart:
         style: dict[str, Any] = {"stroke": PASS_STROKE if tag == "pass" else FAIL_STROKE, "width": 2}
         if tag == "fail":
             style["dash"] = (6, 4)
-        series.append({"label": f"T={trial.duration_s:.3f}s {tag}", **style})
+        series.append({"label": f"T={trial.duration_s:.3f}s {tag} {LINE_STYLE[tag]}", **style})
     return UplotChart(f"{chart.leg}: {QUANTITIES['error'][0]}", tuple(data), tuple(series))
 
 

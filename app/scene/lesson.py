@@ -17,6 +17,7 @@ import viser
 from decart_kin.errors import DecartError
 from decart_kin.serial import SERIAL_ACTUATED_JOINTS
 
+from .chart_cursor import CURSOR_SERIES, with_cursor
 from .events import LEGS, AnimationFrame, DesignChanged, FastFinished, FastUpdated, FastWanted
 from .lesson_clips import ClipData, build_clip
 from .lesson_steps import STEPS, Step
@@ -47,6 +48,8 @@ class LessonPanel:
         self.timeline = Timeline(s, "lesson")
         self.chart_folder = g.add_folder("Chart", expand_by_default=True)
         self.chart: viser.GuiUplotHandle | None = None
+        self._chart_data: tuple[np.ndarray, ...] | None = None  #: the chart's columns without the time cursor
+        self._chart_range = (0.0, 1.0)  #: its y range: the cursor's ends
         self.step = 0
         self.clip: ClipData | None = None
         self.fast_s: dict[str, float] = {}  #: FAST [s] per leg of the tab's design ({} until its run is done)
@@ -118,6 +121,8 @@ class LessonPanel:
             self.s.events.publish(AnimationFrame(owner="lesson", frame=self.timeline.frames, serial_joints=joints))
         if clip.q_decart is not None:
             self.s.set_joints(clip.q_decart[k], source="animation")
+        if self.chart is not None and self._chart_data is not None:  # the time cursor follows play and scrub
+            self.chart.data = with_cursor(self._chart_data, k, *self._chart_range)
 
     def _caption(self, step: Step) -> str:
         text = f"*Watch:* {step.watch}"
@@ -184,22 +189,34 @@ class LessonPanel:
         if self.chart is not None:
             self.chart.remove()
             self.chart = None
+        self._chart_data = None
         if clip is None or not clip.series:
             return
         data = (np.asarray(clip.t_s, float), *(np.asarray(sr.values, float) for sr in clip.series))
         strokes = ROD_STROKES if clip.name == "rods_sweep" else LESSON_STROKES
         series = (
             {"label": "t [s]"},
-            *({"label": sr.label, "stroke": strokes[i % len(strokes)], "width": 2,
+            *({"label": sr.label + _style_note(clip, sr.label), "stroke": strokes[i % len(strokes)], "width": 2,
                **({"dash": [6, 4]} if sr.label.startswith("DecARt-S") else {})}
               for i, sr in enumerate(clip.series)),
+            CURSOR_SERIES,
         )
         lo = min(float(np.min(v)) for v in data[1:])
         hi = max(float(np.max(v)) for v in data[1:])
         pad = 0.1 * max(hi - lo, 1e-3 if math.isfinite(hi) else 1.0)
+        self._chart_data, self._chart_range = data, (lo - pad, hi + pad)
+        k = max(self.timeline.index, 0) if self.timeline.clip is clip else 0
         with self.chart_folder:
             self.chart = self.s.gui.add_uplot(
-                data=data, series=series, title=clip.chart_title,  # type: ignore[arg-type]  # uPlot series as dicts
+                data=with_cursor(data, k, *self._chart_range), series=series,  # type: ignore[arg-type]
+                title=clip.chart_title,  # uPlot series as dicts
                 scales={"x": {"time": False, "auto": True}, "y": {"auto": False, "range": (lo - pad, hi + pad)}},
                 aspect=1.6,
             )
+
+
+def _style_note(clip: ClipData, label: str) -> str:
+    """The line style in a legend label where a chart mixes them (DecARt-S dashed): uPlot's swatch cannot show it."""
+    if not any(sr.label.startswith("DecARt-S") for sr in clip.series):
+        return ""
+    return " ╌╌ dashed" if label.startswith("DecARt-S") else " ── solid"

@@ -18,6 +18,7 @@ TRIAL_STROKES = ("#1e64e6", "#8a5cf6", "#0ea5a4", "#d97706", "#64748b", "#db2777
 PASS_STROKE = "#15803d"
 FAIL_STROKE = "#dc2626"
 LIMIT_STROKE = "#6b7280"
+CURSOR_STROKE = "#f97316"  #: a chart's time cursor (the playhead), orange: no chart line is
 
 # Teach: the lesson, labels, knee, motors and capability views
 HIGHLIGHT_RGB: RGB = (255, 190, 0)  #: the parts a lesson step talks about

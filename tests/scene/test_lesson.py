@@ -270,3 +270,24 @@ def test_labels_have_leaders_from_the_parts_they_name(tab):
         np.testing.assert_allclose(np.asarray(leaders[key].points, float)[0, 0], centre[motor], atol=1e-6)
     teach.show_labels.value = False
     assert not any(h.visible for h in teach.scene.labels.leaders.values())
+
+
+def test_the_lesson_chart_has_a_time_cursor_at_the_sample_shown(tab):
+    """Issue 25: the chart's cursor is a vertical line at the time of the sample drawn, while playing or scrubbed."""
+    from app.scene.chart_cursor import CURSOR_SERIES
+
+    lesson = tab.panels.teach.lesson
+    n = next(i for i, st in enumerate(STEPS, start=1) if st.key == "twin_swing")
+    lesson.go(n)
+    lesson.timeline.toggle()  # pause
+    for t in (0.3, 1.1):
+        k = lesson.timeline.seek(t)
+        data = lesson.chart.data
+        x, cursor = np.asarray(data[0]), np.asarray(data[-1])
+        at = np.nonzero(cursor > cursor.min())[0]
+        assert list(at) == [k] and x[k] == pytest.approx(lesson.timeline.clip.t_s[k])
+        lo, hi = cursor.min(), cursor.max()
+        assert lo < min(np.nanmin(c) for c in data[1:-1]) and hi > max(np.nanmax(c) for c in data[1:-1])
+    assert lesson.chart.series[-1]["label"] == CURSOR_SERIES["label"]
+    labels = [s["label"] for s in lesson.chart.series[1:-1]]
+    assert all(la.endswith("╌╌ dashed") == la.startswith("DecARt-S") for la in labels), labels
