@@ -28,6 +28,7 @@ def _cursor_x(page) -> float | None:
 
 
 def test_the_time_cursor_follows_the_scrubber_and_the_legend_names_line_styles(page, server):
+    page.set_viewport_size({"width": 1280, "height": 720})
     page.get_by_role("tab", name="Teach").click(timeout=120_000)
     visible_text(page, "Lesson: why the DecARt leg is telescopic").wait_for(timeout=30_000)
     page.get_by_role("button", name="Start").click(timeout=60_000)

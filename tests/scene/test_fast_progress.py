@@ -39,9 +39,12 @@ def test_the_limit_chart_draws_pass_and_fail_differently_for_both_legs(tab, wait
         assert len(fast.charts) == 3
         torque, speed, error = charts(limit_chart(fast.runs.results[leg]))
         assert torque.title.startswith(f"{leg}:")
-        passes = [x for x in torque.series if x["label"].endswith(" pass")]
-        fails = [x for x in torque.series if x["label"].endswith(" fail")]
+        passes = [x for x in torque.series if " pass " in x["label"]]
+        fails = [x for x in torque.series if " fail " in x["label"]]
         assert passes and fails and all("dash" in x for x in fails) and not any("dash" in x for x in passes)
+        # the legend names the style (its swatch is a plain colour): issue 25
+        assert all(x["label"].endswith("╌╌ dashed") for x in fails + [error.series[-1]])
+        assert all(x["label"].endswith("── solid") for x in passes + [error.series[-2]])
         assert any("saturated" in x["label"] for x in torque.series + speed.series)  # the limit is marked
         assert len(error.data) == 4 and set(error.data[1]) == {0.1}  # bound, then pass and fail
         assert all(len(col) == len(torque.data[0]) for col in torque.data)
