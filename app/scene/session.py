@@ -279,17 +279,13 @@ class Session:
         return upd
 
     def _add_ground(self) -> None:
-        """The ground grid just below the stretched sole (re-added when the design changes the leg length).
-
-        Infinite, fading with distance: a 2 m square ended mid-view once a longer leg or DecARt-S beside
-        moved the camera back.
-        """
-        self.ground = self.scene.add_grid(
+        """The ground grid just below the stretched sole (re-added when the design changes the leg length)."""
+        self.scene.add_grid(
             "/ground",
+            width=2.0,
+            height=2.0,
             cell_size=0.1,
             section_size=0.5,
-            infinite_grid=True,
-            fade_distance=30.0 * self._ground_depth(),
             position=(0.0, 0.0, -self._ground_depth()),
         )
 

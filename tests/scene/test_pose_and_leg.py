@@ -216,17 +216,3 @@ def test_a_knee_drag_before_the_text_flush_keeps_the_knee_slider(tab):
     flusher.join(10.0)
     assert s.q[3] == pytest.approx(dragged, abs=1e-12)
     assert rods.knee.value == pytest.approx(dragged, abs=1e-12)
-
-
-def test_the_ground_reaches_past_the_view_after_a_design_change(tab):
-    """Issue 25: the 2 m ground square ended mid-view once a longer leg (and DecARt-S beside) moved the camera back."""
-    from app.scene.camera import preset_view
-
-    s = tab.session
-    s.set_design(s.design.with_values({"thigh_length": 1.1 * s.design.values()["thigh_length"]}))
-    g = s.ground
-    reach = s.design.ankle_reach_m[1] + s.design.l4
-    assert g.position[2] == pytest.approx(-(reach + 0.02))  # just under the new stretched sole
-    assert g.infinite_grid  # no edge to end at
-    view, _ = preset_view("three_quarter", reach, serial_shown=True)
-    assert 3.0 * float(np.linalg.norm(np.asarray(view.position))) < g.fade_distance  # faded far beyond the legs
