@@ -41,19 +41,6 @@ _SPEED_ROWS = (  # (label, DecARt joint, DecARt-S joint)
 )
 
 
-def _peak_table(tw: TwinSwing) -> str:
-    """The peak motor speeds of both legs over a finished swing (what stays after the animation)."""
-    pd, ps = tw.peak_speed_decart_radps, tw.peak_speed_serial_radps
-    lines = [
-        f"**Peak motor speeds [rad/s]** over the {tw.t_s[-1]:.2f} s swing (ended; *Swing both* plays it again)",
-        "",
-        "| motor | DecARt | DecARt-S |",
-        "|---|---|---|",
-    ]
-    lines += [f"| {label} | {pd[jd]:.2f} | {ps[js]:.2f} |" for label, jd, js in _SPEED_ROWS]
-    return "\n".join(lines)
-
-
 class TeachPanel:
     """The Teach tab of one session."""
 
@@ -225,3 +212,15 @@ class TeachPanel:
         self.tools.close()
         self.lesson.timeline.close()
 
+
+def _peak_table(tw: TwinSwing) -> str:
+    """The peak motor speeds of both legs over a finished swing (what stays after the animation)."""
+    pd, ps = tw.peak_speed_decart_radps, tw.peak_speed_serial_radps
+    lines = [
+        f"**Peak motor speeds [rad/s]** over the {tw.t_s[-1]:.2f} s swing (ended; *Swing both* plays it again)",
+        "",
+        "| motor | DecARt | DecARt-S |",
+        "|---|---|---|",
+    ]
+    lines += [f"| {label} | {pd[jd]:.2f} | {ps[js]:.2f} |" for label, jd, js in _SPEED_ROWS]
+    return "\n".join(lines)
