@@ -14,7 +14,7 @@ from .helpers import MARKS, SHOTS, close_notices
 
 pytestmark = MARKS
 
-TABS = ("Pose", "Rods", "Teach", "Design", "FAST", "A/B", "Export", "Study")
+TABS = ("Pose", "Rods", "Teach", "Design", "FAST", "A/B", "Export", "Study", "Walk")
 MEASURE = """() => {
   const list = document.querySelector('[role=tablist]');
   const row = list.getBoundingClientRect();
