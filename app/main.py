@@ -8,11 +8,9 @@ checks (:mod:`app.security`). Run with a single uvicorn worker: the scene lives 
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable
 from contextlib import asynccontextmanager
 from pathlib import Path
-from typing import Any
 
 from fastapi import FastAPI
 from fastapi.responses import HTMLResponse
@@ -32,32 +30,6 @@ from .viser_port import candidate_ports
 from .viser_relay import router as viser_router
 
 STATIC_DIR = Path(__file__).resolve().parent / "static"
-
-
-#: A reST role of a docstring (``:mod:`app.jobs```, ``:class:`~x.Y```): /docs renders descriptions as markdown.
-_REST_ROLE = re.compile(r":(?:mod|func|class|meth|attr|data|file|obj|exc|ref):`~?([^`]*)`")
-
-
-def _plain(node: Any) -> Any:
-    """The OpenAPI document with every description and summary's reST roles as plain code spans."""
-    if isinstance(node, dict):
-        return {k: (_REST_ROLE.sub(r"`\1`", v) if k in ("description", "summary") and isinstance(v, str)
-                    else _plain(v)) for k, v in node.items()}
-    if isinstance(node, list):
-        return [_plain(v) for v in node]
-    return node
-
-
-def _plain_docs(app: FastAPI) -> None:
-    """Serve the OpenAPI document (and so /docs) without reST roles (``:mod:`app.viser_port``` showed literally)."""
-    build = app.openapi
-
-    def openapi() -> dict[str, Any]:
-        if app.openapi_schema is None:
-            app.openapi_schema = _plain(build())
-        return app.openapi_schema
-
-    app.openapi = openapi  # type: ignore[method-assign]
 
 
 def create_app(
@@ -126,7 +98,6 @@ def create_app(
     app.include_router(router, responses=ERROR_RESPONSES)
     app.include_router(viser_router)
     docs_offline.install(app, app.title)
-    _plain_docs(app)
     # Served from memory (:mod:`app.memory_files`): reinstalling the package under a running server
     # (the README's test command) must not break the page.
     app.include_router(memory_router("/static", STATIC_DIR))
