@@ -76,7 +76,8 @@ def test_walk_tab_walks_is_pushed_and_stops(page, server):
     t_end = stopped["walk"]["t_s"]
     time.sleep(2.0)
     assert _walk(server, page)["t_s"] == t_end  # no frame after the stop
-    assert _walk_processes(server) == set()
+    # the worker is asked to stop, then killed after its 2 s grace: it is gone soon after, not at once
+    wait(lambda: _walk_processes(server) == set(), "the walking process to end after Stop", timeout_s=30.0)
 
 
 def _walk_processes(server) -> set[int]:
