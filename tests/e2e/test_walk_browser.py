@@ -37,12 +37,15 @@ def _set_number(page, label: str, text: str) -> None:
 
 
 def test_walk_tab_walks_is_pushed_and_stops(page, server):
+    before = _walk_processes(server)  # spawned children of other tests (a Study tab's pool) are not this walk's
     page.get_by_role("tab", name="Walk").click()
     _set_number(page, "Walk length", "30")
     wait_session(server, page, lambda s: s["walk"] is not None, "the Walk tab's snapshot")
     page.get_by_role("button", name="Start walk").click()
     first = wait_session(server, page, lambda s: (s["walk"]["t_s"] or 0) > 0.6, "the first frames of the walk",
                          timeout_s=START_TIMEOUT_S)["walk"]
+    mine = _walk_processes(server) - before
+    assert mine, "the walk runs in a process of its own"
     # the biped advances: its torso moves forward in the simulation's frame
     moved = wait(lambda: (w := _walk(server, page))["torso_pos"][0] > first["torso_pos"][0] + 0.10 and w,
                  "the torso to advance 10 cm", timeout_s=180.0)
@@ -77,7 +80,7 @@ def test_walk_tab_walks_is_pushed_and_stops(page, server):
     time.sleep(2.0)
     assert _walk(server, page)["t_s"] == t_end  # no frame after the stop
     # the worker is asked to stop, then killed after its 2 s grace: it is gone soon after, not at once
-    wait(lambda: _walk_processes(server) == set(), "the walking process to end after Stop", timeout_s=30.0)
+    wait(lambda: not (_walk_processes(server) & mine), "the walking process to end after Stop", timeout_s=30.0)
 
 
 def _walk_processes(server) -> set[int]:
