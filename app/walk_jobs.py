@@ -44,7 +44,8 @@ class WalkJob:
                               cancel=cancel.is_set)
             result.robot = self.ref.name  # decart, decart_s or g1 (the model's own name may differ)
             return result.to_json()
-        assert self.spec is not None
+        if self.spec is None:
+            raise InvalidInput("a walk job needs a walk (config) or a search (spec); it was given neither")
         return find(self.ref, self.spec, backend=Inline(1), progress=progress, cancel=cancel.is_set).to_json()
 
 

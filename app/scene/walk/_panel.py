@@ -640,11 +640,13 @@ class WalkPanel:
                 self.replay_text.content = "Nothing to replay: a walk must have ended (Stop, or its end)."
                 return None
             r, rec = got
+            if r.view is None:
+                self.replay_text.content = "Nothing to replay: the walk ended before its robot was drawn."
+                return None
             t = np.asarray(rec["t"], float)
             i = int(np.clip(np.searchsorted(t, t_s, side="right") - 1, 0, len(t) - 1))
             f = self._record_frame(rec, i)
             with self.s.target.atomic():
-                assert r.view is not None
                 r.view.pose(f["qpos"])
                 self.push_arrow.visible = False
                 self._overlay(f)
