@@ -18,7 +18,7 @@ from decart_kin.jsonable import jsonable
 from ..fast_upload import ModelUpload, fast_file_job
 from ..jobs import FastJobResult, JobSnapshot, Status, client_key, fast_job, fast_params
 from ..state import ExplorerState
-from .deps import State, get_state
+from .deps import State, get_state, job_started
 from .errors import BadInput, ErrorBody
 
 router = APIRouter(tags=["fast"])
@@ -101,16 +101,10 @@ def _job(state: ExplorerState, job_id: str) -> JobSnapshot:
     return snap
 
 
-_JOB_LINKS = {
-    "GetJob": {"operationId": "get_fast", "parameters": {"job_id": "$response.body#/id"},
-               "description": "poll the job just started"},
-    "CancelJob": {"operationId": "cancel_fast", "parameters": {"job_id": "$response.body#/id"},
-                  "description": "cancel the job just started"},
-}
 
 
 @router.post("/fast", response_model=JobOut, status_code=202, operation_id="start_fast",
-             responses={202: {"description": "the job, queued or running", "links": _JOB_LINKS}})
+             responses=job_started("GetJob", "get_fast", "CancelJob", "cancel_fast"))
 def start_fast(req: FastRequest, state: State, request: Request) -> JobOut:
     """Start FAST on the current design; returns the job (poll ``GET /api/fast/{id}``).
 

@@ -22,7 +22,7 @@ from decart_kin.jsonable import jsonable
 from ..jobs import JobSnapshot, Status, client_key
 from ..state import ExplorerState
 from ..walk_jobs import walk_job
-from .deps import State, get_state
+from .deps import State, get_state, job_started
 from .errors import BadInput
 
 router = APIRouter(tags=["walk"])
@@ -73,16 +73,10 @@ def _job(state: ExplorerState, job_id: str) -> JobSnapshot:
     return snap
 
 
-_LINKS = {
-    "GetWalk": {"operationId": "get_walk", "parameters": {"job_id": "$response.body#/id"},
-                "description": "poll the job just started"},
-    "CancelWalk": {"operationId": "cancel_walk", "parameters": {"job_id": "$response.body#/id"},
-                   "description": "cancel the job just started"},
-}
 
 
 @router.post("/walk", response_model=WalkJobOut, status_code=202, operation_id="start_walk",
-             responses={202: {"description": "the job, queued or running", "links": _LINKS}})
+             responses=job_started("GetWalk", "get_walk", "CancelWalk", "cancel_walk"))
 def start_walk(req: WalkRequest, state: State, request: Request) -> WalkJobOut:
     """Start a walk (or a search with ``find``); returns the job (poll ``GET /api/walk/{id}``).
 
